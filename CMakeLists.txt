@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.16)
+project(mdevio VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MDEVIO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MDEVIO_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ON)
+option(MDEVIO_BUILD_EXAMPLES "Build the example programs" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(MdevioWarnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+
+# factors/: header-only, Eigen + Ceres only.
+add_subdirectory(factors)
+
+# Everything below may use OpenCV and the rest of the project.
+foreach(dir evaluation datasets)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(MDEVIO_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(MDEVIO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MDEVIO_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,7 @@
+foreach(e factor_graph_demo)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${e}.cpp)
+    add_executable(${e} ${e}.cpp)
+    target_link_libraries(${e} PRIVATE mdevio::factors)
+    mdevio_set_warnings(${e})
+  endif()
+endforeach()
