@@ -1,5 +1,7 @@
 // In-memory description of a visual-inertial sequence, independent of any file format.
 // Readers fill it; writers (and the simulator) emit it. The estimator never includes this.
+// Cheap to hold: images and depth maps are paths, loaded on demand (image_io.h, depth_map_io.h).
+// Frames and units: see docs/datasets.md. Times are int64 nanoseconds throughout.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +34,7 @@ struct ImuCalibration {
   Eigen::Isometry3d T_b_i = Eigen::Isometry3d::Identity();  // IMU in body
 };
 
+// One IMU sample in the IMU frame i (ImuCalibration::T_b_i places it in the body).
 struct ImuRecord {
   int64_t t_ns = 0;
   Eigen::Vector3d acc = Eigen::Vector3d::Zero();  // [m/s^2], IMU frame
@@ -40,21 +43,25 @@ struct ImuRecord {
 
 struct FrameRecord {
   int64_t t_ns = 0;
-  std::string image_path;  // absolute or relative to the sequence root
-  std::string depth_path;  // optional: ground-truth or network depth for this frame
+  // Absolute as the readers produce it, or relative to Sequence::root; M3ED frames hold an
+  // "hdf5:<file>|<dataset>|<index>" reference. Load with LoadFrameImage().
+  std::string image_path;
+  std::string depth_path;  // optional: ground-truth or network depth; LoadFrameDepth()
 };
 
+// Pose of the body frame b in the world w (z up unless a reader is told otherwise), with the
+// extra states of EuRoC ground truth.
 struct GroundTruthRecord {
   int64_t t_ns = 0;
   Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
   Eigen::Vector3d v_w = Eigen::Vector3d::Zero();
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();  // gyroscope bias [rad/s]
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();  // accelerometer bias [m/s^2]
 };
 
 struct Sequence {
-  std::string name;
+  std::string name;  // the dataset folder's (or file's) name
   std::string root;  // folder the relative paths refer to
   CameraCalibration camera;
   ImuCalibration imu;

@@ -1,0 +1,59 @@
+#include "mdevio/datasets/image_io.h"
+
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "mdevio/datasets/dataset_error.h"
+#include "mdevio/datasets/m3ed_reader.h"
+
+namespace mdevio::datasets {
+
+cv::Mat LoadImage(const std::string& path, int expected_width, int expected_height,
+                  ImageColor color) {
+  if (IsHdf5ImageRef(path)) {
+    cv::Mat image = LoadHdf5Image(path);
+    if ((expected_width > 0 && image.cols != expected_width) ||
+        (expected_height > 0 && image.rows != expected_height))
+      throw DatasetError(path, 0, "", "image size differs from the calibration");
+    if (color == ImageColor::kColor && image.channels() == 1)
+      cv::cvtColor(image, image, cv::COLOR_GRAY2BGR);
+    if (color == ImageColor::kGray && image.channels() == 3)
+      cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);
+    return image;
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw DatasetError(path, 0, "", "image file does not exist");
+  int flags = cv::IMREAD_GRAYSCALE;
+  if (color == ImageColor::kColor) flags = cv::IMREAD_COLOR;
+  if (color == ImageColor::kUnchanged) flags = cv::IMREAD_UNCHANGED;
+  cv::Mat image = cv::imread(path, flags);
+  if (image.empty()) throw DatasetError(path, 0, "", "cannot decode image");
+  if ((expected_width > 0 && image.cols != expected_width) ||
+      (expected_height > 0 && image.rows != expected_height)) {
+    throw DatasetError(path, 0, "",
+                       "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                           ", expected " + std::to_string(expected_width) + "x" +
+                           std::to_string(expected_height) + " (from the calibration)");
+  }
+  return image;
+}
+
+std::string ResolvePath(const Sequence& seq, const std::string& path) {
+  const std::filesystem::path p(path);
+  if (IsHdf5ImageRef(path) || p.is_absolute() || seq.root.empty()) return path;
+  return (std::filesystem::path(seq.root) / p).string();
+}
+
+cv::Mat LoadFrameImage(const Sequence& seq, std::size_t index, ImageColor color) {
+  if (index >= seq.frames.size())
+    throw DatasetError(seq.root, 0, "frames",
+                       "frame index " + std::to_string(index) + " out of range (" +
+                           std::to_string(seq.frames.size()) + " frames)");
+  return LoadImage(ResolvePath(seq, seq.frames[index].image_path), seq.camera.width,
+                   seq.camera.height, color);
+}
+
+}  // namespace mdevio::datasets
