@@ -23,7 +23,7 @@ find_package(Ceres 2.1 REQUIRED)
 add_subdirectory(factors)
 
 # Everything below may use OpenCV and the rest of the project.
-foreach(dir frontend evaluation datasets)
+foreach(dir frontend backend evaluation datasets)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -13,7 +13,7 @@ function(mdevio_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir factors frontend evaluation datasets simulator)
+foreach(dir factors frontend backend_init backend evaluation datasets simulator)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,514 @@
+// The KLT tracker on synthetic image pairs and sequences with known motion: sub-pixel accuracy
+// against the known warp, persistent ids and growing track lengths, the min-distance rule with
+// longer tracks winning, points leaving the image, RANSAC against an independently moving
+// patch, IMU-rotation and pixel predictions, DIFT wiring, depth sampling, and bad input.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "mdevio/frontend/depth_sampling.h"
+#include "mdevio/frontend/klt_tracker.h"
+
+namespace mdevio {
+namespace {
+
+constexpr int kW = 752, kH = 480;
+constexpr double kF = 460.0;
+constexpr std::int64_t kDtNs = 50'000'000;  // 20 Hz
+
+std::shared_ptr<const CameraModel> TestCamera() {
+  CameraConfig c;
+  c.model = "pinhole";  // no distortion: pixel-space warps are physical motions
+  c.width = kW;
+  c.height = kH;
+  c.fx = c.fy = kF;
+  c.cx = (kW - 1) / 2.0;
+  c.cy = (kH - 1) / 2.0;
+  return CreateCameraModel(c);
+}
+
+// Multi-scale smooth noise, 8 bit: corners everywhere, no repeating pattern.
+cv::Mat MakeTexture(cv::Size size, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat acc(size, CV_32FC1, cv::Scalar(0));
+  for (int scale : {1, 3, 9, 27}) {
+    cv::Mat small(std::max(size.height / scale, 2), std::max(size.width / scale, 2), CV_32FC1);
+    rng.fill(small, cv::RNG::UNIFORM, 0.0, 1.0);
+    cv::Mat up;
+    cv::resize(small, up, size, 0, 0, cv::INTER_CUBIC);
+    acc += up * (scale == 1 ? 0.6 : 1.0);
+  }
+  cv::GaussianBlur(acc, acc, cv::Size(0, 0), 1.5);
+  cv::Mat out;
+  cv::normalize(acc, acc, 0, 255, cv::NORM_MINMAX);
+  acc.convertTo(out, CV_8UC1);
+  return out;
+}
+
+// image(u, v) = src(u + offset.x, v + offset.y), bilinear.
+cv::Mat Crop(const cv::Mat& src, cv::Point2d offset, cv::Size size = cv::Size(kW, kH)) {
+  const cv::Matx23d M(1, 0, offset.x, 0, 1, offset.y);
+  cv::Mat out;
+  cv::warpAffine(src, out, M, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT);
+  return out;
+}
+
+cv::Point2d Apply(const cv::Matx33d& H, const Eigen::Vector2d& p) {
+  const cv::Vec3d q = H * cv::Vec3d(p.x(), p.y(), 1.0);
+  return {q[0] / q[2], q[1] / q[2]};
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
+}
+
+std::map<std::int64_t, TrackedFeature> ById(const FeatureFrame& f) {
+  std::map<std::int64_t, TrackedFeature> m;
+  for (const auto& x : f.features) m[x.id] = x;
+  return m;
+}
+
+// Frame 1 = frame 0 warped by H (pixel p -> H p). Returns the errors |tracked - H p| in px.
+std::vector<double> TrackPair(KltTracker* tracker, const cv::Mat& big, const cv::Matx33d& H,
+                              std::size_t* n_first = nullptr) {
+  const cv::Point2d o(100, 100);
+  const cv::Mat img0 = Crop(big, o);
+  const cv::Matx33d T(1, 0, -o.x, 0, 1, -o.y, 0, 0, 1);
+  cv::Mat img1;
+  cv::warpPerspective(big, img1, H * T, cv::Size(kW, kH), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const auto f0 = ById(tracker->TrackFrame(0, img0));
+  const FeatureFrame& f1 = tracker->TrackFrame(kDtNs, img1);
+  std::vector<double> err;
+  for (const auto& f : f1.features) {
+    if (f.track_length < 2) continue;
+    const cv::Point2d expected = Apply(H, f0.at(f.id).pixel);
+    err.push_back(std::hypot(f.pixel.x() - expected.x, f.pixel.y() - expected.y));
+  }
+  if (n_first) *n_first = f0.size();
+  return err;
+}
+
+TEST(KltTracker, HomographyPairTrackedToSubPixel) {
+  const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 1);
+  const cv::Matx33d H(1.01, 0.006, 3.2, -0.004, 0.995, -1.7, 1.5e-5, -1.0e-5, 1.0);
+  for (bool equalize : {true, false}) {
+    KltTrackerOptions o;
+    o.equalize = equalize;
+    KltTracker tracker(o, TestCamera());
+    std::size_t n0 = 0;
+    const std::vector<double> err = TrackPair(&tracker, big, H, &n0);
+    std::cout << "[measured] homography pair, CLAHE " << (equalize ? "on" : "off") << ": " << n0
+              << " features, " << err.size() << " tracked, median error " << Median(err)
+              << " px, 95th percentile " << Quantile(err, 0.95) << " px\n";
+    EXPECT_GE(n0, 140u);
+    EXPECT_GE(err.size(), 0.9 * n0);
+    EXPECT_LT(Median(err), 0.1);
+    EXPECT_LT(Quantile(err, 0.95), 0.5);
+  }
+}
+
+void ExpectMinDistance(const FeatureFrame& frame, double min_dist) {
+  // The mask is drawn at rounded positions with a rasterized circle: allow 1.5 px.
+  for (std::size_t i = 0; i < frame.features.size(); ++i)
+    for (std::size_t j = i + 1; j < frame.features.size(); ++j)
+      ASSERT_GE((frame.features[i].pixel - frame.features[j].pixel).norm(), min_dist - 1.5)
+          << "features " << frame.features[i].id << " and " << frame.features[j].id;
+}
+
+TEST(KltTracker, SequenceKeepsIdsGrowsTracksAndRespectsMinDistance) {
+  const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 2);
+  const KltTrackerOptions o;
+  KltTracker tracker(o, TestCamera());
+  const cv::Point2d step(2.3, -1.1);  // content moves by -step per frame
+  std::map<std::int64_t, TrackedFeature> prev;
+  std::int64_t max_id_so_far = -1;
+  std::vector<double> err, vel_err;
+  int max_len = 0;
+  for (int k = 0; k < 12; ++k) {
+    const FeatureFrame& f = tracker.TrackFrame(k * kDtNs, Crop(big, cv::Point2d(50, 120) + k * step));
+    EXPECT_EQ(f.t_ns, k * kDtNs);
+    EXPECT_LE(f.features.size(), 150u);
+    EXPECT_GE(f.features.size(), 120u);
+    std::set<std::int64_t> ids;
+    std::int64_t max_id = max_id_so_far;
+    for (const TrackedFeature& x : f.features) {
+      EXPECT_TRUE(ids.insert(x.id).second) << "duplicate id " << x.id;
+      EXPECT_DOUBLE_EQ(x.normalized_point.z(), 1.0);
+      EXPECT_NEAR(x.normalized_point.x(), (x.pixel.x() - (kW - 1) / 2.0) / kF, 1e-12);
+      if (x.track_length == 1) {
+        EXPECT_GT(x.id, max_id_so_far) << "new features get new ids";
+        EXPECT_EQ(x.pixel_velocity.norm(), 0.0);
+      } else {
+        ASSERT_TRUE(prev.count(x.id)) << "id " << x.id << " continues a track of the previous frame";
+        EXPECT_EQ(x.track_length, prev.at(x.id).track_length + 1);
+        const Eigen::Vector2d expected = prev.at(x.id).pixel - Eigen::Vector2d(step.x, step.y);
+        err.push_back((x.pixel - expected).norm());
+        // Velocity of the content: -step per 50 ms.
+        vel_err.push_back((x.pixel_velocity - Eigen::Vector2d(-step.x, -step.y) / 0.05).norm());
+        EXPECT_NEAR((x.normalized_velocity * kF - x.pixel_velocity).norm(), 0.0, 1e-6);
+      }
+      max_id = std::max(max_id, x.id);
+      max_len = std::max(max_len, x.track_length);
+    }
+    ExpectMinDistance(f, o.min_distance_px);
+    max_id_so_far = max_id;
+    prev = ById(f);
+  }
+  std::cout << "[measured] 12-frame translation: median error " << Median(err) << " px, median velocity error "
+            << Median(vel_err) << " px/s, longest track " << max_len << "\n";
+  EXPECT_EQ(max_len, 12);
+  EXPECT_LT(Median(err), 0.1);
+  EXPECT_LT(Median(vel_err), 2.0);  // 0.1 px / 50 ms
+}
+
+TEST(KltTracker, LongerTracksWinTheMinDistanceMask) {
+  // Zoom out about the centre: features crowd together and some must give way.
+  const cv::Mat big = MakeTexture(cv::Size(kW * 2, kH * 2), 3);
+  const KltTrackerOptions o;
+  KltTracker tracker(o, TestCamera());
+  const cv::Point2d c((kW - 1) / 2.0, (kH - 1) / 2.0);
+  double scale = 1.0;
+  auto frame_at = [&](double s) {
+    // image(p) = big(centre_big + (p - c) / s): scale s < 1 shows more of the scene.
+    const cv::Point2d cb(kW, kH);
+    const cv::Matx23d M(1 / s, 0, cb.x - c.x / s, 0, 1 / s, cb.y - c.y / s);
+    cv::Mat out;
+    cv::warpAffine(big, out, M, cv::Size(kW, kH), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT);
+    return out;
+  };
+  std::map<std::int64_t, TrackedFeature> prev;
+  int masked_away = 0, unexplained = 0, total = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double next_scale = k < 3 ? 1.0 : scale * 0.93;
+    const FeatureFrame& f = tracker.TrackFrame(k * kDtNs, frame_at(next_scale));
+    ExpectMinDistance(f, o.min_distance_px);
+    const auto now = ById(f);
+    for (const auto& [id, p] : prev) {
+      const Eigen::Vector2d pred = Eigen::Vector2d(c.x, c.y) + (next_scale / scale) * (p.pixel - Eigen::Vector2d(c.x, c.y));
+      if (now.count(id) || pred.x() < 25 || pred.y() < 25 || pred.x() > kW - 26 || pred.y() > kH - 26) continue;
+      ++total;
+      // Dropped: there must be a track at least as long, near where this one went.
+      bool explained = false;
+      for (const auto& [id2, q] : now) {
+        if (q.track_length >= 2 && q.track_length - 1 >= p.track_length &&
+            (q.pixel - pred).norm() <= o.min_distance_px + 1.5) {
+          explained = true;
+        }
+      }
+      masked_away += explained;
+      unexplained += !explained;
+    }
+    prev = now;
+    scale = next_scale;
+  }
+  std::cout << "[measured] zoom-out: " << masked_away << " tracks gave way to longer ones, "
+            << unexplained << " other drops\n";
+  EXPECT_GE(masked_away, 10);
+  EXPECT_LE(unexplained, std::max(2, masked_away / 10));
+}
+
+TEST(KltTracker, PointsLeavingTheImageAreDropped) {
+  const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 4);
+  KltTracker tracker(KltTrackerOptions{}, TestCamera());
+  const double shift = 35.0;  // content moves 35 px to the left
+  const auto f0 = ById(tracker.TrackFrame(0, Crop(big, {60, 60})));
+  const FeatureFrame& f1 = tracker.TrackFrame(kDtNs, Crop(big, {60 + shift, 60}));
+  int leaving = 0, leaving_kept = 0;
+  for (const auto& [id, p] : f0) {
+    if (p.pixel.x() < shift - 0.5) ++leaving;
+  }
+  std::vector<double> err;
+  for (const TrackedFeature& x : f1.features) {
+    EXPECT_TRUE(tracker.camera().IsInImage(x.pixel, 1.0));
+    if (x.track_length < 2) continue;
+    const Eigen::Vector2d p0 = f0.at(x.id).pixel;
+    if (p0.x() < shift - 0.5) ++leaving_kept;
+    err.push_back((x.pixel - (p0 - Eigen::Vector2d(shift, 0))).norm());
+  }
+  EXPECT_GE(leaving, 3) << "the test needs features in the strip that leaves";
+  EXPECT_EQ(leaving_kept, 0);
+  // CLAHE (on by default) remaps each tile by its histogram, which a 35 px jump changes: 0.11 px
+  // measured here against 0.03 px without it.
+  EXPECT_LT(Median(err), 0.2);
+}
+
+TEST(KltTracker, RansacRejectsAnIndependentlyMovingPatch) {
+  // Background moves 3 px right and a large near patch A 7 px right: one camera translation
+  // along x explains both. Patch B turns 8 degrees about its centre (an object moving on its
+  // own): its displacements point every way, so no epipolar geometry holds them with the rest.
+  // (A patch merely translating differently would not do: with a planar background, some
+  // epipole always explains a second translating group, and RANSAC rightly keeps it.)
+  const cv::Mat bg = MakeTexture(cv::Size(kW + 100, kH + 100), 5);
+  const cv::Mat ta = MakeTexture(cv::Size(320, 240), 6);
+  const cv::Mat tb = MakeTexture(cv::Size(300, 300), 7);
+  const cv::Rect ra(40, 200, 320, 240), rb(480, 30, 200, 200);
+  auto frame = [&](double bg_dx, int a_dx, double b_deg) {
+    cv::Mat img = Crop(bg, {50 - bg_dx, 50});
+    ta.copyTo(img(ra + cv::Point(a_dx, 0)));
+    cv::Mat rot;
+    cv::warpAffine(tb, rot, cv::getRotationMatrix2D(cv::Point2f(149.5f, 149.5f), b_deg, 1.0), tb.size(),
+                   cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    rot(cv::Rect(50, 50, 200, 200)).copyTo(img(rb));
+    return img;
+  };
+  auto inside = [](const cv::Rect& r, const Eigen::Vector2d& p, int margin) {
+    return p.x() >= r.x + margin && p.y() >= r.y + margin && p.x() < r.x + r.width - margin &&
+           p.y() < r.y + r.height - margin;
+  };
+  const cv::Rect ra1 = ra + cv::Point(7, 0);
+  struct Counts { int b_total = 0, b_kept = 0, a_total = 0, a_kept = 0, bg_total = 0, bg_kept = 0; };
+  auto run = [&](bool ransac) {
+    KltTrackerOptions o;
+    o.fundamental_ransac = ransac;
+    o.max_features = 400;  // dense enough for a real count on B
+    o.min_distance_px = 20.0;
+    KltTracker tracker(o, TestCamera());
+    const auto f0 = ById(tracker.TrackFrame(0, frame(0, 0, 0.0)));
+    const auto f1 = ById(tracker.TrackFrame(kDtNs, frame(3, 7, 8.0)));
+    Counts c;
+    for (const auto& [id, p] : f0) {
+      const bool kept = f1.count(id) && f1.at(id).track_length == 2;
+      if (inside(rb, p.pixel, 15)) {
+        ++c.b_total;
+        c.b_kept += kept;
+      } else if (inside(ra, p.pixel, 12) && inside(ra1, p.pixel + Eigen::Vector2d(7, 0), 12)) {
+        ++c.a_total;
+        c.a_kept += kept;
+      } else if (!inside(ra1 | ra, p.pixel, -12) && !inside(rb, p.pixel, -12) && p.pixel.x() < kW - 20) {
+        ++c.bg_total;
+        c.bg_kept += kept;
+      }
+    }
+    std::cout << "[measured] moving patch, RANSAC " << (ransac ? "on" : "off") << ": kept " << c.b_kept
+              << "/" << c.b_total << " on the turning patch B, " << c.a_kept << "/" << c.a_total
+              << " on A, " << c.bg_kept << "/" << c.bg_total << " on the background\n";
+    return c;
+  };
+  const Counts on = run(true), off = run(false);
+  EXPECT_GE(on.b_total, 20);
+  EXPECT_LE(on.b_kept, on.b_total / 10);
+  EXPECT_GE(on.a_kept, 0.8 * on.a_total);
+  EXPECT_GE(on.bg_kept, 0.8 * on.bg_total);
+  // Without RANSAC most of B's tracks survive: the rejection above is RANSAC's doing.
+  EXPECT_GE(off.b_kept, off.b_total / 2);
+}
+
+TEST(KltTracker, RotationAndPixelPredictionsStartLkAtTheRightPlace) {
+  const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 8);
+  // Pure rotation: p_prev = R_prev_cur p_cur, so pixels move by K R_prev_cur^T K^-1.
+  const Eigen::Matrix3d R_prev_cur =
+      (Eigen::AngleAxisd(4.0 * M_PI / 180, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(1.0 * M_PI / 180, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  Eigen::Matrix3d K;
+  K << kF, 0, (kW - 1) / 2.0, 0, kF, (kH - 1) / 2.0, 0, 0, 1;
+  const Eigen::Matrix3d He = K * R_prev_cur.transpose() * K.inverse();
+  cv::Matx33d H;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) H(r, c) = He(r, c);
+  const cv::Point2d o(100, 100);
+  const cv::Mat img0 = Crop(big, o);
+  cv::Mat img1;
+  cv::warpPerspective(big, img1, H * cv::Matx33d(1, 0, -o.x, 0, 1, -o.y, 0, 0, 1), cv::Size(kW, kH),
+                      cv::INTER_LINEAR, cv::BORDER_REFLECT);
+
+  KltTrackerOptions opt;
+  opt.lk_max_level = 0;  // no pyramid: a ~33 px jump is out of LK's reach without a prediction
+  opt.equalize = false;  // CLAHE tiles see different content after a 33 px jump (0.17 px median)
+  auto count_good = [&](int mode, double* median) {
+    KltTracker tracker(opt, TestCamera());
+    const FeatureFrame f0copy = tracker.TrackFrame(0, img0);
+    const auto f0 = ById(f0copy);
+    std::vector<cv::Point2f> pred;
+    for (const auto& x : f0copy.features) {
+      const cv::Point2d q = Apply(H, x.pixel);
+      pred.emplace_back(static_cast<float>(q.x), static_cast<float>(q.y));
+    }
+    const FeatureFrame& f1 = mode == 0   ? tracker.TrackFrame(kDtNs, img1)
+                             : mode == 1 ? tracker.TrackFrame(kDtNs, img1, R_prev_cur)
+                                         : tracker.TrackFrame(kDtNs, img1, pred);
+    std::vector<double> err;
+    int good = 0;
+    for (const auto& x : f1.features) {
+      if (x.track_length < 2) continue;
+      const cv::Point2d e = Apply(H, f0.at(x.id).pixel);
+      err.push_back(std::hypot(x.pixel.x() - e.x, x.pixel.y() - e.y));
+      good += err.back() < 0.5;
+    }
+    *median = Median(err);
+    return good;
+  };
+  double med_none = 0, med_rot = 0, med_px = 0;
+  const int good_none = count_good(0, &med_none);
+  const int good_rot = count_good(1, &med_rot);
+  const int good_px = count_good(2, &med_px);
+  std::cout << "[measured] 4 deg rotation, no pyramid: correctly tracked without prediction "
+            << good_none << ", with rotation prediction " << good_rot << " (median " << med_rot
+            << " px), with pixel prediction " << good_px << "\n";
+  EXPECT_GE(good_rot, 100);
+  EXPECT_LT(med_rot, 0.1);
+  EXPECT_GE(good_px, 100);
+  EXPECT_LT(med_px, 0.1);
+  EXPECT_LT(good_none, good_rot / 2);
+}
+
+TEST(KltTracker, DiftComposesTheTrackingImageAndFindsCornersOnFlatTexture) {
+  // A flat camera image (no texture at all) with a textured depth map.
+  const cv::Mat depth_tex = MakeTexture(cv::Size(kW + 200, kH + 200), 9);
+  auto depth_at = [&](cv::Point2d offset) {
+    cv::Mat d8 = Crop(depth_tex, offset), d;
+    d8.convertTo(d, CV_32FC1, 1.0 / 255.0, 0.2);  // inverse depth 0.2 .. 1.2
+    return d;
+  };
+  const cv::Mat flat(kH, kW, CV_8UC1, cv::Scalar(120));
+
+  KltTrackerOptions o;
+  KltTracker plain(o, TestCamera());
+  EXPECT_EQ(plain.TrackFrame(0, flat, depth_at({50, 50})).features.size(), 0u);
+
+  o.dift.enabled = true;
+  o.equalize = false;
+  KltTracker dift(o, TestCamera());
+  const cv::Mat d0 = depth_at({50, 50});
+  const auto f0 = ById(dift.TrackFrame(0, flat, d0));
+  DiftComposer composer(o.dift);
+  cv::Mat expected;
+  composer.Compose(flat, d0, DepthKind::kInverse, &expected);
+  EXPECT_EQ(cv::countNonZero(dift.tracking_image() != expected), 0);
+  EXPECT_GE(f0.size(), 100u);
+  const FeatureFrame& f1 = dift.TrackFrame(kDtNs, flat, depth_at({52, 49}));
+  std::vector<double> err;
+  for (const auto& x : f1.features) {
+    if (x.track_length == 2) err.push_back((x.pixel - (f0.at(x.id).pixel - Eigen::Vector2d(2, -1))).norm());
+  }
+  std::cout << "[measured] flat image + textured depth, DIFT: " << f0.size() << " features, "
+            << err.size() << " tracked, median error " << Median(err) << " px\n";
+  EXPECT_GE(err.size(), 0.8 * f0.size());
+  EXPECT_LT(Median(err), 0.1);
+}
+
+TEST(KltTracker, DepthValuesAreSampledAndNaNRegionsGiveNaN) {
+  const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 10);
+  // Inverse depth map at half resolution; its left half is NaN.
+  cv::Mat depth(kH / 2, kW / 2, CV_32FC1);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u)
+      depth.at<float>(v, u) = u < depth.cols / 2 ? NAN : 1.0f + 0.001f * u + 0.01f * v;
+  KltTrackerOptions o;
+  KltTracker tracker(o, TestCamera());
+  const FeatureFrame& f = tracker.TrackFrame(0, Crop(big, {70, 70}), depth);
+  ASSERT_TRUE(f.has_depth);
+  int n_nan = 0, n_val = 0;
+  for (const auto& x : f.features) {
+    const float expected = SampleDepth(depth, DepthKind::kInverse, DepthSampling::kMaxInverse5x5, x.pixel, {kW, kH});
+    if (x.pixel.x() < kW / 2.0 - 8) {
+      EXPECT_TRUE(std::isnan(x.depth_value));
+      ++n_nan;
+    } else if (x.pixel.x() > kW / 2.0 + 8) {
+      // Nearest valid pixel of the 5x5 patch: the one at +2, +2 in map coordinates.
+      const int cu = static_cast<int>(std::lround((x.pixel.x() + 0.5) / 2 - 0.5));
+      const int cv_ = static_cast<int>(std::lround((x.pixel.y() + 0.5) / 2 - 0.5));
+      const float by_hand = depth.at<float>(std::min(cv_ + 2, depth.rows - 1), std::min(cu + 2, depth.cols - 1));
+      EXPECT_EQ(x.depth_value, by_hand);
+      ++n_val;
+    }
+    if (!std::isnan(expected)) {
+      EXPECT_EQ(x.depth_value, expected);
+    }
+  }
+  EXPECT_GT(n_nan, 20);
+  EXPECT_GT(n_val, 20);
+  const FeatureFrame& g = tracker.TrackFrame(kDtNs, Crop(big, {71, 70}));
+  EXPECT_FALSE(g.has_depth);
+  for (const auto& x : g.features) EXPECT_TRUE(std::isnan(x.depth_value));
+}
+
+template <typename F>
+void ExpectInvalid(F f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "expected std::invalid_argument mentioning " << needle;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(KltTracker, BadInputThrowsClearErrorsAndLeavesStateIntact) {
+  const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 11);
+  KltTracker tracker(KltTrackerOptions{}, TestCamera());
+  ExpectInvalid([&] { tracker.TrackFrame(0, cv::Mat()); }, "empty");
+  ExpectInvalid([&] { tracker.TrackFrame(0, cv::Mat(kH, kW, CV_16UC1, cv::Scalar(3))); }, "CV_16UC1");
+  ExpectInvalid([&] { tracker.TrackFrame(0, cv::Mat(kH, kW, CV_8UC4, cv::Scalar(3))); }, "CV_8UC4");
+  ExpectInvalid([&] { tracker.TrackFrame(0, Crop(big, {0, 0}, cv::Size(640, 480))); }, "camera model is 752x480");
+  const std::size_t n0 = tracker.TrackFrame(0, Crop(big, {10, 10})).features.size();
+  ASSERT_GT(n0, 100u);
+  ExpectInvalid([&] { tracker.TrackFrame(kDtNs, Crop(big, {11, 10}, cv::Size(640, 480))); },
+                "changed mid-sequence from 752x480 to 640x480");
+  ExpectInvalid([&] { tracker.TrackFrame(0, Crop(big, {11, 10})); }, "timestamp not after");
+  ExpectInvalid([&] { tracker.TrackFrame(kDtNs, Crop(big, {11, 10}), cv::Mat(kH, kW, CV_64FC1)); },
+                "CV_32FC1");
+  ExpectInvalid([&] { tracker.TrackFrame(kDtNs, Crop(big, {11, 10}), cv::Mat(kH, kH, CV_32FC1)); },
+                "aspect");
+  ExpectInvalid([&] { tracker.TrackFrame(kDtNs, Crop(big, {11, 10}), std::vector<cv::Point2f>(3)); },
+                "predicted_px has 3 entries");
+  // None of that disturbed the tracks: the next good frame continues them.
+  const FeatureFrame& f = tracker.TrackFrame(kDtNs, Crop(big, {11, 10}));
+  int continued = 0;
+  for (const auto& x : f.features) continued += x.track_length == 2;
+  EXPECT_GE(continued, 0.9 * n0);
+  // A depth map full of NaN is not an error.
+  EXPECT_NO_THROW(tracker.TrackFrame(2 * kDtNs, Crop(big, {12, 10}), cv::Mat(kH, kW, CV_32FC1, cv::Scalar(NAN))));
+  KltTrackerOptions dift_opt;
+  dift_opt.dift.enabled = true;
+  KltTracker dift(dift_opt, TestCamera());
+  EXPECT_NO_THROW(dift.TrackFrame(0, Crop(big, {12, 10}), cv::Mat(kH, kW, CV_32FC1, cv::Scalar(NAN))));
+
+  KltTrackerOptions bad;
+  bad.lk_window_px = 20;
+  ExpectInvalid([&] { KltTracker t(bad, TestCamera()); }, "'lk_window_px'");
+  bad = KltTrackerOptions{};
+  bad.max_features = 0;
+  ExpectInvalid([&] { KltTracker t(bad, TestCamera()); }, "'max_features'");
+  bad = KltTrackerOptions{};
+  bad.ransac.threshold_px = -1;
+  ExpectInvalid([&] { KltTracker t(bad, TestCamera()); }, "'threshold_px'");
+  ExpectInvalid([&] { KltTracker t(KltTrackerOptions{}, nullptr); }, "camera is null");
+}
+
+TEST(KltTracker, ColourInputAndBackwardCheck) {
+  const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 12);
+  KltTrackerOptions o;
+  o.backward_check = true;
+  KltTracker tracker(o, TestCamera());
+  cv::Mat c0, c1;
+  cv::cvtColor(Crop(big, {40, 40}), c0, cv::COLOR_GRAY2BGR);
+  cv::cvtColor(Crop(big, {41.5, 40.5}), c1, cv::COLOR_GRAY2BGR);
+  const auto f0 = ById(tracker.TrackFrame(0, c0));
+  const FeatureFrame& f1 = tracker.TrackFrame(kDtNs, c1);
+  std::vector<double> err;
+  for (const auto& x : f1.features)
+    if (x.track_length == 2) err.push_back((x.pixel - (f0.at(x.id).pixel - Eigen::Vector2d(1.5, 0.5))).norm());
+  EXPECT_GE(err.size(), 0.9 * f0.size());
+  EXPECT_LT(Median(err), 0.1);
+}
+
+}  // namespace
+}  // namespace mdevio

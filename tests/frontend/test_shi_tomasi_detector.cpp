@@ -1,0 +1,83 @@
+// The buffer-reusing Shi-Tomasi detector against cv::goodFeaturesToTrack, the reference it
+// re-implements: the same corners, strongest first, with and without a mask.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "mdevio/frontend/shi_tomasi_detector.h"
+
+namespace mdevio {
+namespace {
+
+cv::Mat Texture(cv::Size size, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat acc(size, CV_32FC1, cv::Scalar(0));
+  for (int scale : {1, 4, 16}) {
+    cv::Mat small(size.height / scale, size.width / scale, CV_32FC1), up;
+    rng.fill(small, cv::RNG::UNIFORM, 0.0, 1.0);
+    cv::resize(small, up, size, 0, 0, cv::INTER_CUBIC);
+    acc += up;
+  }
+  cv::GaussianBlur(acc, acc, cv::Size(0, 0), 1.5);
+  cv::normalize(acc, acc, 0, 255, cv::NORM_MINMAX);
+  cv::Mat out;
+  acc.convertTo(out, CV_8UC1);
+  return out;
+}
+
+// Fraction of `a` that has a corner of `b` within 0.5 px.
+double Overlap(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
+  int hit = 0;
+  for (const auto& p : a) {
+    for (const auto& q : b) {
+      if (std::hypot(p.x - q.x, p.y - q.y) < 0.5) {
+        ++hit;
+        break;
+      }
+    }
+  }
+  return a.empty() ? 1.0 : static_cast<double>(hit) / a.size();
+}
+
+TEST(ShiTomasiDetector, MatchesGoodFeaturesToTrack) {
+  ShiTomasiDetector detector(ShiTomasiOptions{0.01, 30.0, 3});
+  std::vector<cv::Point2f> mine, ref;
+  for (int seed = 1; seed <= 4; ++seed) {
+    const cv::Mat img = Texture(cv::Size(752, 480), seed);
+    cv::Mat mask(img.size(), CV_8UC1, cv::Scalar(255));
+    if (seed % 2 == 0) {  // a VINS-style mask: existing tracks blank out discs
+      cv::RNG rng(seed);
+      for (int i = 0; i < 80; ++i)
+        cv::circle(mask, cv::Point(rng.uniform(0, 752), rng.uniform(0, 480)), 30, cv::Scalar(0), cv::FILLED);
+    }
+    for (int n : {150, 20}) {
+      detector.Detect(img, mask, n, &mine);
+      cv::goodFeaturesToTrack(img, ref, n, 0.01, 30.0, mask, 3);
+      ASSERT_EQ(mine.size(), ref.size()) << "seed " << seed << " n " << n;
+      EXPECT_GE(Overlap(mine, ref), 0.97) << "seed " << seed << " n " << n;
+      // The strongest corners agree one to one, in order.
+      for (int i = 0; i < 5; ++i) {
+        EXPECT_LT(std::hypot(mine[i].x - ref[i].x, mine[i].y - ref[i].y), 0.5) << "rank " << i;
+      }
+      for (const auto& p : mine) EXPECT_NE(mask.at<unsigned char>(cvRound(p.y), cvRound(p.x)), 0);
+      for (std::size_t i = 0; i < mine.size(); ++i)
+        for (std::size_t j = i + 1; j < mine.size(); ++j)
+          ASSERT_GE(std::hypot(mine[i].x - mine[j].x, mine[i].y - mine[j].y), 30.0);
+    }
+  }
+}
+
+TEST(ShiTomasiDetector, FlatImageOrFullMaskGivesNothing) {
+  ShiTomasiDetector detector(ShiTomasiOptions{});
+  std::vector<cv::Point2f> out;
+  detector.Detect(cv::Mat(100, 100, CV_8UC1, cv::Scalar(7)), cv::Mat(), 50, &out);
+  EXPECT_TRUE(out.empty());
+  detector.Detect(Texture(cv::Size(100, 100), 3), cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)), 50, &out);
+  EXPECT_TRUE(out.empty());
+}
+
+}  // namespace
+}  // namespace mdevio
