@@ -13,3 +13,4 @@ mdevio_add_test(test_dift_on_tartanair mdevio::frontend mdevio::datasets opencv_
                 opencv_imgproc)
 # Tracking statistics on the simulator's sequences.
 mdevio_add_test(test_tracker_on_simulator mdevio::frontend mdevio::simulator opencv_imgproc)
+target_include_directories(test_tracker_on_simulator PRIVATE ${PROJECT_SOURCE_DIR}/examples)
