@@ -1,0 +1,74 @@
+// Configuration of the sliding-window visual-inertial smoother: one struct with
+// defaults (VINS-Mono's values where it has one), passed in, validated once.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "mdevio/factors/imu_preintegration.h"
+
+namespace mdevio::backend {
+
+struct FeatureManagerOptions {
+  // Keyframe rule (VINS-Mono): the second-newest frame is a keyframe when the
+  // average parallax of the features it shares with the third-newest exceeds
+  // this, or when fewer than min_tracked_for_keyframe features were tracked.
+  double keyframe_parallax_px = 10.0;
+  int min_tracked_for_keyframe = 20;
+  double focal_length_px = 460.0;  // converts normalized-plane distances to pixels
+  // Triangulation: at least this many observations, and the rays must span at
+  // least this angle (deg), else depth is too uncertain to start from.
+  int min_observations = 2;
+  double min_triangulation_angle_deg = 1.0;
+  double min_depth_m = 0.1;
+  double max_depth_m = 200.0;
+
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct EstimatorOptions {
+  int window_size = 10;  // keyframes; the window holds window_size + 1 frames
+  FeatureManagerOptions features;
+
+  // Solver (Ceres).
+  std::string linear_solver = "DENSE_SCHUR";  // or SPARSE_SCHUR (SuiteSparse)
+  int max_num_iterations = 8;
+  double max_solver_time_s = 0.04;
+  int num_threads = 1;
+
+  // Measurement models.
+  ImuNoiseParams imu;
+  double huber_loss_px = 1.0;  // Huber threshold on the whitened residual (sigma units)
+  double pixel_sigma_px = 1.5;
+  double focal_length_px = 460.0;
+
+  // Prior on the biases at (re-)initialization, 1 sigma (the initializer's
+  // biases are rough; the accelerometer bias is otherwise confused with tilt).
+  double initial_accel_bias_sigma = 0.1;  // m/s^2
+  double initial_gyro_bias_sigma = 0.02;  // rad/s
+
+  // Camera-IMU calibration.
+  Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();
+  bool estimate_extrinsic = false;
+  double td_s = 0.0;  // camera time = IMU time - td (applied to image stamps; not estimated)
+  bool estimate_td = false;  // not supported yet: Validate() rejects true
+
+  // Outliers: a feature whose mean reprojection error over its observations
+  // exceeds this (px at focal_length_px) after a solve is removed.
+  double outlier_reprojection_px = 3.0;
+
+  // Failure detection after each solve (VINS-Mono's checks): re-initialize when
+  // the newest frame tracks fewer features than this, or an estimate jumps.
+  int min_tracked_features = 10;
+  double max_accel_bias = 2.5;       // m/s^2, norm
+  double max_gyro_bias = 1.0;        // rad/s, norm
+  double max_position_jump_m = 5.0;  // newest frame, solution vs IMU prediction
+  double max_velocity_jump_mps = 5.0;
+  double max_rotation_jump_deg = 50.0;
+  double max_outlier_fraction = 0.5;  // of the window's features, removed in one solve
+
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+
+}  // namespace mdevio::backend

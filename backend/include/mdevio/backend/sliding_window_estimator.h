@@ -1,0 +1,149 @@
+// The sliding-window visual-inertial smoother (the VINS-Mono-class baseline).
+//
+// State: window_size keyframes plus the newest frame, each with a pose block
+// [p q] (T_w_b, 7) and a speed-bias block [v ba bg] (9); one extrinsic block
+// T_b_c (7, constant unless estimate_extrinsic); one inverse-depth block per
+// feature with depth, in its anchor camera (feature_manager.h).
+//
+// One ceres::Problem lives across frames: each frame adds its blocks, its IMU
+// factor and the new reprojection factors, the solver warm-starts from the
+// previous solution (the new frame from the IMU prediction), and marginalized
+// blocks are removed (RemoveParameterBlock also removes their residuals).
+// Block addresses never move: frames live in unique_ptrs, features in a map.
+//
+// Marginalization (VINS-Mono's rule, see docs/backend.md):
+//  - the second-newest frame is a keyframe: the oldest frame, with the
+//    features anchored in it, is Schur-complemented into the prior (every
+//    residual touching them: IMU, reprojection, the previous prior);
+//  - otherwise the second-newest frame's visual measurements are dropped, its
+//    pose and speed-bias are marginalized out of the prior only, and its IMU
+//    samples are merged into the preintegration of the newest frame.
+// Until the first marginalization, a gauge prior (position and yaw of the
+// oldest frame) holds the unobservable directions; it is then folded into
+// the marginalization prior like any other residual.
+//
+// Thread safety: none; one thread feeds ProcessImu / ProcessFrame.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+
+#include "mdevio/backend/estimator_options.h"
+#include "mdevio/backend/feature_manager.h"
+#include "mdevio/backend/initializer.h"
+#include "mdevio/factors/imu_preintegration.h"
+#include "mdevio/factors/pose_manifold.h"
+#include "mdevio/frontend/feature_frame.h"
+
+namespace mdevio::backend {
+
+// Initialization hook: same contract as VisualInertialInitializer::Initialize
+// (states per frame in the gravity-aligned world frame, one per InitFrame).
+using InitializeFn =
+    std::function<InitResult(const std::vector<InitFrame>&, const Eigen::Isometry3d& T_b_c)>;
+
+// One frame's state as the estimator currently holds it.
+struct WindowFrameState {
+  int64_t t_ns = 0;
+  ImuState state;
+};
+
+// What ProcessFrame() reports about the frame just processed.
+struct EstimatorFrameOutput {
+  int64_t t_ns = 0;                 // IMU clock (image stamp + td)
+  bool initialized = false;         // pose below is meaningful
+  bool just_initialized = false;    // initialization succeeded on this frame
+  ImuState state;                   // newest frame after the solve
+  bool keyframe = false;            // the second-newest frame was kept as keyframe
+  double average_parallax_px = 0.0;
+  int tracked_features = 0;         // features of this frame seen in earlier frames
+  int features_in_problem = 0;
+  int num_imu_repropagations = 0;
+  bool failure = false;             // failure detected: the estimator was reset
+  std::string failure_reason;
+  std::string init_failure_reason;  // last initialization attempt, when it failed
+  double solve_ms = 0.0, marginalization_ms = 0.0, total_ms = 0.0;
+  int solver_iterations = 0;
+  double final_cost = 0.0;
+};
+
+class SlidingWindowEstimator {
+ public:
+  // init: the initializer; empty means VisualInertialInitializer with init_options.
+  SlidingWindowEstimator(const EstimatorOptions& options, const InitializerOptions& init_options,
+                         InitializeFn init = {});
+  ~SlidingWindowEstimator();
+  SlidingWindowEstimator(const SlidingWindowEstimator&) = delete;
+  SlidingWindowEstimator& operator=(const SlidingWindowEstimator&) = delete;
+
+  // IMU samples in time order (IMU clock); they must cover each frame's time.
+  void ProcessImu(const ImuSample& sample);
+  // Throws std::runtime_error if IMU samples do not cover the frame time.
+  EstimatorFrameOutput ProcessFrame(const FeatureFrame& frame);
+
+  bool initialized() const { return initialized_; }
+  int num_initializations() const { return num_initializations_; }
+  int num_failures() const { return num_failures_; }
+  std::vector<WindowFrameState> WindowStates() const;
+  const FeatureManager& feature_manager() const { return features_; }
+  Eigen::Isometry3d T_b_c() const;
+  // Solves the current problem again (tests: a converged solve of the same window).
+  void SolveToConvergence(int max_iterations);
+  // Tests: with false, marginalization removes blocks but adds no prior.
+  void set_use_marginalization_prior(bool use) { use_prior_ = use; }
+
+ private:
+  struct Frame;
+  Frame* NewestFrame() const { return window_.back().get(); }
+  std::vector<ImuSample> ImuBetween(int64_t t0_ns, int64_t t1_ns) const;
+  void TryInitialize(EstimatorFrameOutput* out);
+  void ResetState();
+  void BuildProblem();
+  void AddFrameToProblem(Frame* frame, Frame* previous);
+  void AddVisualResiduals();
+  void AddGaugePrior(Frame* frame);
+  void Solve(int max_iterations, double max_time_s, EstimatorFrameOutput* out);
+  // Returns the number removed; *in_problem: features in the problem before.
+  int RemoveOutliers(int* in_problem);
+  std::string DetectFailure(const ImuState& predicted, int tracked) const;
+  void Slide(bool second_newest_is_keyframe);
+  void MarginalizeOldest();
+  void DropSecondNewest();
+  // Folds the residuals accepted by `include` that touch `blocks` into a new prior.
+  void Marginalize(const std::vector<double*>& blocks,
+                   const std::function<bool(ceres::ResidualBlockId)>& include);
+  int RepropagateIfNeeded();
+  CameraPoses CameraPosesOfWindow() const;
+  static ImuState StateOf(const Frame& f);
+  static void SetState(const ImuState& s, Frame* f);
+
+  EstimatorOptions options_;
+  InitializeFn initialize_;
+  FeatureManager features_;
+  std::deque<ImuSample> imu_;
+  std::deque<std::unique_ptr<Frame>> window_;
+  std::unordered_map<int64_t, Frame*> frames_by_id_;
+  int64_t next_frame_id_ = 0;
+  bool initialized_ = false;
+  int64_t last_init_attempt_ns_ = 0;
+  int num_initializations_ = 0;
+  int num_failures_ = 0;
+  bool use_prior_ = true;
+
+  double T_b_c_[7];
+  ceres::HuberLoss huber_;
+  PoseManifold pose_manifold_;
+  std::unique_ptr<ceres::Problem> problem_;
+  std::vector<ceres::ResidualBlockId> priors_;  // marginalization and gauge priors
+};
+
+}  // namespace mdevio::backend

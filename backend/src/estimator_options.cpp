@@ -1,0 +1,74 @@
+#include "mdevio/backend/estimator_options.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace mdevio::backend {
+namespace {
+
+void Require(bool ok, const char* field, double value, const char* what) {
+  if (ok) return;
+  std::ostringstream os;
+  os << field << " " << what << " (got " << value << ")";
+  throw std::invalid_argument(os.str());
+}
+
+void Positive(double value, const char* field) {
+  Require(std::isfinite(value) && value > 0.0, field, value, "must be positive and finite");
+}
+
+}  // namespace
+
+void FeatureManagerOptions::Validate() const {
+  Positive(keyframe_parallax_px, "FeatureManagerOptions.keyframe_parallax_px");
+  Require(min_tracked_for_keyframe >= 0, "FeatureManagerOptions.min_tracked_for_keyframe",
+          min_tracked_for_keyframe, "must be >= 0");
+  Positive(focal_length_px, "FeatureManagerOptions.focal_length_px");
+  Require(min_observations >= 2, "FeatureManagerOptions.min_observations", min_observations,
+          "must be >= 2");
+  Require(std::isfinite(min_triangulation_angle_deg) && min_triangulation_angle_deg >= 0.0,
+          "FeatureManagerOptions.min_triangulation_angle_deg", min_triangulation_angle_deg,
+          "must be finite and >= 0");
+  Positive(min_depth_m, "FeatureManagerOptions.min_depth_m");
+  Require(std::isfinite(max_depth_m) && max_depth_m > min_depth_m,
+          "FeatureManagerOptions.max_depth_m", max_depth_m, "must be finite and > min_depth_m");
+}
+
+void EstimatorOptions::Validate() const {
+  Require(window_size >= 2 && window_size <= 100, "EstimatorOptions.window_size", window_size,
+          "must be in [2, 100]");
+  features.Validate();
+  if (linear_solver != "DENSE_SCHUR" && linear_solver != "SPARSE_SCHUR")
+    throw std::invalid_argument("EstimatorOptions.linear_solver must be DENSE_SCHUR or "
+                                "SPARSE_SCHUR (got '" + linear_solver + "')");
+  Require(max_num_iterations >= 1, "EstimatorOptions.max_num_iterations", max_num_iterations,
+          "must be >= 1");
+  Positive(max_solver_time_s, "EstimatorOptions.max_solver_time_s");
+  Require(num_threads >= 1, "EstimatorOptions.num_threads", num_threads, "must be >= 1");
+  imu.Validate();
+  Positive(huber_loss_px, "EstimatorOptions.huber_loss_px");
+  Positive(pixel_sigma_px, "EstimatorOptions.pixel_sigma_px");
+  Positive(initial_accel_bias_sigma, "EstimatorOptions.initial_accel_bias_sigma");
+  Positive(initial_gyro_bias_sigma, "EstimatorOptions.initial_gyro_bias_sigma");
+  Positive(focal_length_px, "EstimatorOptions.focal_length_px");
+  if (!T_b_c.matrix().allFinite())
+    throw std::invalid_argument("EstimatorOptions.T_b_c must be finite");
+  Require(std::isfinite(td_s), "EstimatorOptions.td_s", td_s, "must be finite");
+  if (estimate_td)
+    throw std::invalid_argument(
+        "EstimatorOptions.estimate_td: time-offset estimation is not supported by this "
+        "estimator yet; set it false and give td");
+  Positive(outlier_reprojection_px, "EstimatorOptions.outlier_reprojection_px");
+  Require(min_tracked_features >= 0, "EstimatorOptions.min_tracked_features",
+          min_tracked_features, "must be >= 0");
+  Positive(max_accel_bias, "EstimatorOptions.max_accel_bias");
+  Positive(max_gyro_bias, "EstimatorOptions.max_gyro_bias");
+  Positive(max_position_jump_m, "EstimatorOptions.max_position_jump_m");
+  Positive(max_velocity_jump_mps, "EstimatorOptions.max_velocity_jump_mps");
+  Positive(max_rotation_jump_deg, "EstimatorOptions.max_rotation_jump_deg");
+  Require(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0,
+          "EstimatorOptions.max_outlier_fraction", max_outlier_fraction, "must be in (0, 1]");
+}
+
+}  // namespace mdevio::backend

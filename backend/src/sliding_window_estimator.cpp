@@ -1,0 +1,563 @@
+#include "mdevio/backend/sliding_window_estimator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <ceres/solver.h>
+
+#include "mdevio/factors/imu_factor.h"
+#include "mdevio/factors/marginalization.h"
+#include "mdevio/factors/marginalization_prior_factor.h"
+#include "mdevio/factors/reprojection_factor.h"
+#include "mdevio/factors/so3.h"
+
+namespace mdevio::backend {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Eigen::Isometry3d PoseOf(const double* p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(p[6], p[3], p[4], p[5]).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+  return T;
+}
+
+void SetPose(const Eigen::Isometry3d& T, double* p) {
+  const Eigen::Quaterniond q(T.rotation());
+  p[0] = T.translation().x();
+  p[1] = T.translation().y();
+  p[2] = T.translation().z();
+  p[3] = q.x();
+  p[4] = q.y();
+  p[5] = q.z();
+  p[6] = q.w();
+}
+
+}  // namespace
+
+struct SlidingWindowEstimator::Frame {
+  int64_t id = 0;
+  int64_t t_ns = 0;
+  double pose[7] = {0, 0, 0, 0, 0, 0, 1};
+  double speed_bias[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  // From the previous window frame to this one: raw samples (for merging) and the integral.
+  std::vector<ImuSample> imu_samples;
+  std::shared_ptr<ImuPreintegration> imu;
+  bool in_problem = false;
+};
+
+SlidingWindowEstimator::SlidingWindowEstimator(const EstimatorOptions& options,
+                                               const InitializerOptions& init_options,
+                                               InitializeFn init)
+    : options_(options),
+      initialize_(std::move(init)),
+      features_(options.features),
+      huber_(options.huber_loss_px) {
+  options_.Validate();
+  if (!initialize_) {
+    auto initializer = std::make_shared<VisualInertialInitializer>(init_options);
+    initialize_ = [initializer](const std::vector<InitFrame>& frames,
+                                const Eigen::Isometry3d& T_b_c) {
+      return initializer->Initialize(frames, T_b_c);
+    };
+  }
+  SetPose(options_.T_b_c, T_b_c_);
+}
+
+SlidingWindowEstimator::~SlidingWindowEstimator() = default;
+
+Eigen::Isometry3d SlidingWindowEstimator::T_b_c() const { return PoseOf(T_b_c_); }
+
+ImuState SlidingWindowEstimator::StateOf(const Frame& f) {
+  ImuState s;
+  s.p_w_b = Eigen::Vector3d(f.pose[0], f.pose[1], f.pose[2]);
+  s.q_w_b = Eigen::Quaterniond(f.pose[6], f.pose[3], f.pose[4], f.pose[5]).normalized();
+  s.v_w = Eigen::Map<const Eigen::Vector3d>(f.speed_bias);
+  s.ba = Eigen::Map<const Eigen::Vector3d>(f.speed_bias + 3);
+  s.bg = Eigen::Map<const Eigen::Vector3d>(f.speed_bias + 6);
+  return s;
+}
+
+void SlidingWindowEstimator::SetState(const ImuState& s, Frame* f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = s.q_w_b.normalized().toRotationMatrix();
+  T.translation() = s.p_w_b;
+  SetPose(T, f->pose);
+  Eigen::Map<Eigen::Vector3d>(f->speed_bias) = s.v_w;
+  Eigen::Map<Eigen::Vector3d>(f->speed_bias + 3) = s.ba;
+  Eigen::Map<Eigen::Vector3d>(f->speed_bias + 6) = s.bg;
+}
+
+std::vector<WindowFrameState> SlidingWindowEstimator::WindowStates() const {
+  std::vector<WindowFrameState> out;
+  for (const auto& f : window_) out.push_back(WindowFrameState{f->t_ns, StateOf(*f)});
+  return out;
+}
+
+CameraPoses SlidingWindowEstimator::CameraPosesOfWindow() const {
+  CameraPoses poses;
+  const Eigen::Isometry3d T_b_c = PoseOf(T_b_c_);
+  for (const auto& f : window_) poses.emplace(f->id, PoseOf(f->pose) * T_b_c);
+  return poses;
+}
+
+void SlidingWindowEstimator::ProcessImu(const ImuSample& sample) {
+  if (!imu_.empty() && sample.t_ns <= imu_.back().t_ns) {
+    std::ostringstream os;
+    os << "SlidingWindowEstimator::ProcessImu: sample at t_ns " << sample.t_ns
+       << " is not after the previous one (" << imu_.back().t_ns << ")";
+    throw std::invalid_argument(os.str());
+  }
+  imu_.push_back(sample);
+}
+
+std::vector<ImuSample> SlidingWindowEstimator::ImuBetween(int64_t t0_ns, int64_t t1_ns) const {
+  std::vector<ImuSample> out;
+  if (imu_.empty() || imu_.front().t_ns > t0_ns || imu_.back().t_ns < t1_ns) {
+    std::ostringstream os;
+    os << "SlidingWindowEstimator::ProcessFrame: IMU samples ["
+       << (imu_.empty() ? 0 : imu_.front().t_ns) << ", " << (imu_.empty() ? 0 : imu_.back().t_ns)
+       << "] ns do not cover the frame interval [" << t0_ns << ", " << t1_ns << "] ns";
+    throw std::runtime_error(os.str());
+  }
+  // The last sample at or before t0 through the first at or after t1.
+  auto begin = std::upper_bound(imu_.begin(), imu_.end(), t0_ns,
+                                [](int64_t t, const ImuSample& s) { return t < s.t_ns; });
+  if (begin != imu_.begin()) --begin;
+  auto end = std::lower_bound(imu_.begin(), imu_.end(), t1_ns,
+                              [](const ImuSample& s, int64_t t) { return s.t_ns < t; });
+  if (end != imu_.end()) ++end;
+  out.assign(begin, end);
+  return out;
+}
+
+EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& frame) {
+  const auto t_start = std::chrono::steady_clock::now();
+  EstimatorFrameOutput out;
+  const int64_t t_ns = frame.t_ns + static_cast<int64_t>(std::llround(options_.td_s * 1e9));
+  out.t_ns = t_ns;
+  if (!window_.empty() && t_ns <= window_.back()->t_ns) {
+    std::ostringstream os;
+    os << "SlidingWindowEstimator::ProcessFrame: frame t_ns " << frame.t_ns
+       << " is not after the previous frame";
+    throw std::invalid_argument(os.str());
+  }
+
+  auto f = std::make_unique<Frame>();
+  f->id = next_frame_id_++;
+  f->t_ns = t_ns;
+  ImuState predicted;
+  if (!window_.empty()) {
+    Frame* prev = NewestFrame();
+    f->imu_samples = ImuBetween(prev->t_ns, t_ns);
+    const ImuState s_prev = StateOf(*prev);
+    f->imu = std::make_shared<ImuPreintegration>(
+        IntegrateImuInterval(f->imu_samples, prev->t_ns, t_ns, options_.imu, s_prev.ba, s_prev.bg));
+    predicted = initialized_ ? f->imu->Predict(s_prev) : s_prev;
+    SetState(predicted, f.get());
+  } else {
+    ImuBetween(t_ns, t_ns);  // the first frame must be covered too
+  }
+  // Samples before the newest frame are not needed again.
+  while (imu_.size() > 2 && imu_[1].t_ns <= t_ns) imu_.pop_front();
+
+  std::map<int64_t, Eigen::Vector3d> points;
+  for (const TrackedFeature& tf : frame.features) points[tf.id] = tf.normalized_point;
+  const KeyframeDecision decision = features_.AddFrame(f->id, points);
+  out.keyframe = decision.second_newest_is_keyframe;
+  out.average_parallax_px = decision.average_parallax_px;
+  out.tracked_features = decision.tracked;
+
+  Frame* previous = window_.empty() ? nullptr : NewestFrame();
+  frames_by_id_[f->id] = f.get();
+  window_.push_back(std::move(f));
+  const size_t full = static_cast<size_t>(options_.window_size) + 1;
+
+  if (!initialized_) {
+    if (window_.size() == full) TryInitialize(&out);
+    if (!initialized_) {
+      if (window_.size() == full) Slide(decision.second_newest_is_keyframe);
+      out.total_ms = MsSince(t_start);
+      return out;
+    }
+  } else {
+    AddFrameToProblem(NewestFrame(), previous);
+    features_.Triangulate(CameraPosesOfWindow());
+    AddVisualResiduals();
+    Solve(options_.max_num_iterations, options_.max_solver_time_s, &out);
+    int in_problem = 0;
+    const int outliers = RemoveOutliers(&in_problem);
+    std::string failure = DetectFailure(predicted, decision.tracked);
+    // The solution no longer explains most of the image: the state is wrong.
+    if (failure.empty() && in_problem >= options_.min_tracked_features &&
+        outliers > options_.max_outlier_fraction * in_problem)
+      failure = std::to_string(outliers) + " of " + std::to_string(in_problem) +
+                " features became outliers after the solve (> max_outlier_fraction)";
+    if (!failure.empty()) {
+      out.failure = true;
+      out.failure_reason = failure;
+      out.state = StateOf(*NewestFrame());
+      ++num_failures_;
+      ResetState();
+      out.total_ms = MsSince(t_start);
+      return out;
+    }
+  }
+  out.initialized = true;
+  out.state = StateOf(*NewestFrame());
+  out.features_in_problem = 0;
+  for (const auto& [id, feat] : features_.features())
+    if (feat.in_problem) ++out.features_in_problem;
+  const auto t_marg = std::chrono::steady_clock::now();
+  if (window_.size() == full) Slide(decision.second_newest_is_keyframe);
+  out.num_imu_repropagations = RepropagateIfNeeded();
+  out.marginalization_ms = MsSince(t_marg);
+  out.total_ms = MsSince(t_start);
+  return out;
+}
+
+void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
+  // As VINS-Mono: at most one attempt per 0.1 s of sequence.
+  if (last_init_attempt_ns_ != 0 && window_.back()->t_ns - last_init_attempt_ns_ < 100000000)
+    return;
+  last_init_attempt_ns_ = window_.back()->t_ns;
+  std::vector<InitFrame> frames;
+  for (const auto& f : window_) {
+    InitFrame in;
+    in.t_ns = f->t_ns;
+    in.imu_from_prev = f->imu;
+    for (const auto& [id, feat] : features_.features())
+      if (const FeatureObservation* o = feat.Find(f->id)) in.features[id] = o->point;
+    frames.push_back(std::move(in));
+  }
+  const InitResult result = initialize_(frames, PoseOf(T_b_c_));
+  if (!result.success) {
+    out->init_failure_reason = result.failure_reason;
+    return;
+  }
+  if (result.states.size() != window_.size()) {
+    out->init_failure_reason = "initializer returned " + std::to_string(result.states.size()) +
+                               " states for " + std::to_string(window_.size()) + " frames";
+    return;
+  }
+  for (size_t k = 0; k < window_.size(); ++k) SetState(result.states[k], window_[k].get());
+  // Preintegrations about the initialized biases.
+  for (size_t k = 1; k < window_.size(); ++k) {
+    const ImuState s = StateOf(*window_[k - 1]);
+    window_[k]->imu->Repropagate(s.ba, s.bg);
+  }
+  // Depths: from the initializer's points where given, else triangulated.
+  const CameraPoses poses = CameraPosesOfWindow();
+  for (auto& [id, feat] : features_.features()) {
+    feat.has_depth = false;
+    feat.in_problem = false;
+    for (auto& o : feat.observations) o.residual = nullptr;
+    const auto p = result.points_w.find(id);
+    if (p == result.points_w.end()) continue;
+    const Eigen::Vector3d p_c = poses.at(feat.anchor_frame()).inverse() * p->second;
+    if (p_c.z() > options_.features.min_depth_m) {
+      feat.inv_depth[0] = 1.0 / p_c.z();
+      feat.has_depth = true;
+    }
+  }
+  features_.Triangulate(poses);
+  initialized_ = true;
+  ++num_initializations_;
+  out->just_initialized = true;
+  BuildProblem();
+  Solve(options_.max_num_iterations, options_.max_solver_time_s, out);
+  int in_problem = 0;
+  RemoveOutliers(&in_problem);
+}
+
+void SlidingWindowEstimator::ResetState() {
+  problem_.reset();
+  priors_.clear();
+  window_.clear();
+  frames_by_id_.clear();
+  features_.Clear();
+  initialized_ = false;
+  SetPose(options_.T_b_c, T_b_c_);
+}
+
+void SlidingWindowEstimator::BuildProblem() {
+  ceres::Problem::Options po;
+  po.enable_fast_removal = true;  // blocks and residuals are removed every frame
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_ = std::make_unique<ceres::Problem>(po);
+  priors_.clear();
+  problem_->AddParameterBlock(T_b_c_, 7, &pose_manifold_);
+  if (!options_.estimate_extrinsic) problem_->SetParameterBlockConstant(T_b_c_);
+  Frame* prev = nullptr;
+  for (auto& f : window_) {
+    f->in_problem = false;
+    AddFrameToProblem(f.get(), prev);
+    prev = f.get();
+  }
+  AddGaugePrior(window_.front().get());
+  AddVisualResiduals();
+}
+
+void SlidingWindowEstimator::AddFrameToProblem(Frame* frame, Frame* previous) {
+  problem_->AddParameterBlock(frame->pose, 7, &pose_manifold_);
+  problem_->AddParameterBlock(frame->speed_bias, 9);
+  frame->in_problem = true;
+  if (previous && previous->in_problem && frame->imu)
+    problem_->AddResidualBlock(new ImuFactor(frame->imu), nullptr, previous->pose,
+                               previous->speed_bias, frame->pose, frame->speed_bias);
+}
+
+void SlidingWindowEstimator::AddGaugePrior(Frame* frame) {
+  // Position and yaw of the first frame are unobservable; pin them with a
+  // stiff linear prior (1 mm, 1 mrad) that later marginalization absorbs.
+  const double w = 1e3;
+  LinearizedPrior prior;
+  prior.blocks = {frame->pose};
+  prior.names = {"gauge_pose"};
+  prior.charts = {BlockChart::Pose()};
+  prior.x0 = {Eigen::Map<const Eigen::VectorXd>(frame->pose, 7)};
+  prior.J = Eigen::MatrixXd::Zero(4, 6);
+  prior.J.block<3, 3>(0, 0) = w * Eigen::Matrix3d::Identity();
+  // World yaw of a right perturbation δθ: e_z · (R δθ) = (R^T e_z) · δθ.
+  const Eigen::Matrix3d R = PoseOf(frame->pose).rotation();
+  prior.J.block<1, 3>(3, 3) = w * (R.transpose() * Eigen::Vector3d::UnitZ()).transpose();
+  prior.r = Eigen::VectorXd::Zero(4);
+  priors_.push_back(
+      problem_->AddResidualBlock(new MarginalizationPriorFactor(prior), nullptr, frame->pose));
+  // Accelerometer bias and tilt are nearly interchangeable over a short window
+  // (a tilt error of b/g rad mimics a bias b); a prior around the initial
+  // biases keeps the first solves from trading one for the other.
+  LinearizedPrior bias;
+  bias.blocks = {frame->speed_bias};
+  bias.names = {"initial_bias"};
+  bias.charts = {BlockChart::Euclidean(9)};
+  bias.x0 = {Eigen::Map<const Eigen::VectorXd>(frame->speed_bias, 9)};
+  bias.J = Eigen::MatrixXd::Zero(6, 9);
+  bias.J.block<3, 3>(0, 3).diagonal().setConstant(1.0 / options_.initial_accel_bias_sigma);
+  bias.J.block<3, 3>(3, 6).diagonal().setConstant(1.0 / options_.initial_gyro_bias_sigma);
+  bias.r = Eigen::VectorXd::Zero(6);
+  priors_.push_back(problem_->AddResidualBlock(new MarginalizationPriorFactor(bias), nullptr,
+                                               frame->speed_bias));
+}
+
+void SlidingWindowEstimator::AddVisualResiduals() {
+  ReprojectionParams params;
+  params.focal_length_px = options_.focal_length_px;
+  params.pixel_sigma_px = options_.pixel_sigma_px;
+  for (auto& [id, feat] : features_.features()) {
+    if (!feat.has_depth || feat.observations.size() < 2) continue;
+    if (!feat.in_problem) {
+      problem_->AddParameterBlock(feat.inv_depth, 1);
+      feat.in_problem = true;
+    }
+    Frame* anchor = frames_by_id_.at(feat.anchor_frame());
+    const Eigen::Vector2d pts_i = feat.observations.front().point.head<2>();
+    for (size_t k = 1; k < feat.observations.size(); ++k) {
+      FeatureObservation& o = feat.observations[k];
+      if (o.residual) continue;
+      Frame* fj = frames_by_id_.at(o.frame_id);
+      o.residual = problem_->AddResidualBlock(
+          new ReprojectionFactor(pts_i, o.point.head<2>(), params), &huber_, anchor->pose,
+          fj->pose, T_b_c_, feat.inv_depth);
+    }
+  }
+}
+
+void SlidingWindowEstimator::Solve(int max_iterations, double max_time_s,
+                                   EstimatorFrameOutput* out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ceres::Solver::Options so;
+  so.linear_solver_type =
+      options_.linear_solver == "SPARSE_SCHUR" ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+  so.trust_region_strategy_type = ceres::DOGLEG;
+  so.max_num_iterations = max_iterations;
+  so.max_solver_time_in_seconds = max_time_s;
+  so.num_threads = options_.num_threads;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem_.get(), &summary);
+  if (out) {
+    out->solve_ms += MsSince(t0);
+    out->solver_iterations += static_cast<int>(summary.iterations.size());
+    out->final_cost = summary.final_cost;
+  }
+}
+
+void SlidingWindowEstimator::SolveToConvergence(int max_iterations) {
+  if (!problem_) return;
+  Solve(max_iterations, 1e6, nullptr);
+}
+
+int SlidingWindowEstimator::RemoveOutliers(int* in_problem) {
+  const CameraPoses poses = CameraPosesOfWindow();
+  std::vector<int64_t> bad;
+  *in_problem = 0;
+  for (auto& [id, feat] : features_.features()) {
+    if (!feat.in_problem) continue;
+    ++*in_problem;
+    const double e = features_.MeanReprojectionErrorPx(feat, poses);
+    if (e < 0.0 || e > options_.outlier_reprojection_px) bad.push_back(id);
+  }
+  for (int64_t id : bad) {
+    problem_->RemoveParameterBlock(features_.features().at(id).inv_depth);
+    features_.Erase(id);
+  }
+  return static_cast<int>(bad.size());
+}
+
+std::string SlidingWindowEstimator::DetectFailure(const ImuState& predicted, int tracked) const {
+  std::ostringstream os;
+  const ImuState s = StateOf(*NewestFrame());
+  if (tracked < options_.min_tracked_features)
+    os << "only " << tracked << " tracked features (min_tracked_features "
+       << options_.min_tracked_features << ")";
+  else if (s.ba.norm() > options_.max_accel_bias)
+    os << "accelerometer bias " << s.ba.norm() << " m/s^2 > max_accel_bias";
+  else if (s.bg.norm() > options_.max_gyro_bias)
+    os << "gyroscope bias " << s.bg.norm() << " rad/s > max_gyro_bias";
+  else if ((s.p_w_b - predicted.p_w_b).norm() > options_.max_position_jump_m)
+    os << "position jumped " << (s.p_w_b - predicted.p_w_b).norm()
+       << " m from the IMU prediction (> max_position_jump_m)";
+  else if ((s.v_w - predicted.v_w).norm() > options_.max_velocity_jump_mps)
+    os << "velocity jumped " << (s.v_w - predicted.v_w).norm()
+       << " m/s from the IMU prediction (> max_velocity_jump_mps)";
+  else if (predicted.q_w_b.angularDistance(s.q_w_b) * 180.0 / M_PI >
+           options_.max_rotation_jump_deg)
+    os << "rotation jumped " << predicted.q_w_b.angularDistance(s.q_w_b) * 180.0 / M_PI
+       << " deg from the IMU prediction (> max_rotation_jump_deg)";
+  return os.str();
+}
+
+void SlidingWindowEstimator::Slide(bool second_newest_is_keyframe) {
+  if (second_newest_is_keyframe) MarginalizeOldest();
+  else DropSecondNewest();
+}
+
+void SlidingWindowEstimator::Marginalize(
+    const std::vector<double*>& blocks,
+    const std::function<bool(ceres::ResidualBlockId)>& include) {
+  std::set<ceres::ResidualBlockId> residuals;
+  for (double* b : blocks) {
+    if (!problem_->HasParameterBlock(b)) continue;
+    std::vector<ceres::ResidualBlockId> ids;
+    problem_->GetResidualBlocksForParameterBlock(b, &ids);
+    for (ceres::ResidualBlockId id : ids)
+      if (include(id)) residuals.insert(id);
+  }
+  if (residuals.empty()) return;
+  Marginalizer marg;
+  std::set<const double*> declared;
+  std::vector<std::vector<double*>> residual_blocks;
+  for (ceres::ResidualBlockId id : residuals) {
+    std::vector<double*> pb;
+    problem_->GetParameterBlocksForResidualBlock(id, &pb);
+    for (double* b : pb) {
+      if (!declared.insert(b).second) continue;
+      const int size = problem_->ParameterBlockSize(b);
+      marg.AddParameterBlock(b, size == 7 ? BlockChart::Pose() : BlockChart::Euclidean(size));
+    }
+    marg.AddResidualBlock(problem_->GetCostFunctionForResidualBlock(id),
+                          problem_->GetLossFunctionForResidualBlock(id), pb);
+  }
+  bool any = false;
+  for (double* b : blocks)
+    if (declared.count(b)) {
+      marg.MarginalizeBlock(b);
+      any = true;
+    }
+  if (!any) return;
+  const MarginalizationResult result = marg.Marginalize();
+  // The folded priors disappear with the blocks; forget them.
+  priors_.erase(std::remove_if(priors_.begin(), priors_.end(),
+                               [&](ceres::ResidualBlockId id) { return residuals.count(id); }),
+                priors_.end());
+  for (double* b : blocks)
+    if (problem_->HasParameterBlock(b)) problem_->RemoveParameterBlock(b);
+  // Any folded residual not touching a removed block (none by construction) would double count.
+  if (use_prior_ && result.prior.Rank() > 0) {
+    priors_.push_back(problem_->AddResidualBlock(new MarginalizationPriorFactor(result.prior),
+                                                 nullptr, result.prior.blocks));
+  }
+}
+
+void SlidingWindowEstimator::MarginalizeOldest() {
+  Frame* oldest = window_.front().get();
+  if (initialized_ && problem_) {
+    std::vector<double*> blocks = {oldest->pose, oldest->speed_bias};
+    std::vector<int64_t> anchored;
+    for (auto& [id, feat] : features_.features())
+      if (feat.in_problem && feat.anchor_frame() == oldest->id) {
+        blocks.push_back(feat.inv_depth);
+        anchored.push_back(id);
+      }
+    Marginalize(blocks, [](ceres::ResidualBlockId) { return true; });
+    // Marginalize() removed the blocks (and their residuals).
+    for (int64_t id : anchored) features_.features().at(id).in_problem = false;
+  }
+  features_.RemoveFrame(oldest->id, CameraPosesOfWindow());
+  frames_by_id_.erase(oldest->id);
+  window_.pop_front();
+  // The new oldest frame has no IMU factor before it.
+  window_.front()->imu.reset();
+  window_.front()->imu_samples.clear();
+}
+
+void SlidingWindowEstimator::DropSecondNewest() {
+  const size_t n = window_.size();
+  Frame* prev = window_[n - 3].get();
+  Frame* second = window_[n - 2].get();
+  Frame* newest = window_[n - 1].get();
+  if (initialized_ && problem_) {
+    // Features anchored at the dropped frame lose their only residuals.
+    for (auto& [id, feat] : features_.features())
+      if (feat.in_problem && feat.anchor_frame() == second->id) {
+        problem_->RemoveParameterBlock(feat.inv_depth);
+        feat.in_problem = false;
+      }
+    // Keep only the prior's information about the dropped frame (its IMU
+    // information moves into the merged preintegration below).
+    const std::set<ceres::ResidualBlockId> priors(priors_.begin(), priors_.end());
+    Marginalize({second->pose, second->speed_bias},
+                [&](ceres::ResidualBlockId id) { return priors.count(id) > 0; });
+    for (double* b : {second->pose, second->speed_bias})
+      if (problem_->HasParameterBlock(b)) problem_->RemoveParameterBlock(b);
+  }
+  features_.RemoveFrame(second->id, CameraPosesOfWindow());
+  // Merge the IMU samples: the two intervals share the boundary sample region.
+  std::vector<ImuSample> merged = second->imu_samples;
+  for (const ImuSample& s : newest->imu_samples)
+    if (merged.empty() || s.t_ns > merged.back().t_ns) merged.push_back(s);
+  newest->imu_samples = std::move(merged);
+  const ImuState s_prev = StateOf(*prev);
+  newest->imu = std::make_shared<ImuPreintegration>(IntegrateImuInterval(
+      newest->imu_samples, prev->t_ns, newest->t_ns, options_.imu, s_prev.ba, s_prev.bg));
+  if (initialized_ && problem_)
+    problem_->AddResidualBlock(new ImuFactor(newest->imu), nullptr, prev->pose, prev->speed_bias,
+                               newest->pose, newest->speed_bias);
+  frames_by_id_.erase(second->id);
+  window_.erase(window_.end() - 2);
+}
+
+int SlidingWindowEstimator::RepropagateIfNeeded() {
+  int count = 0;
+  for (size_t k = 1; k < window_.size(); ++k) {
+    const ImuState s = StateOf(*window_[k - 1]);
+    ImuPreintegration* pre = window_[k]->imu.get();
+    if (pre && pre->NeedsRepropagation(s.ba, s.bg)) {
+      pre->Repropagate(s.ba, s.bg);
+      ++count;
+    }
+  }
+  return count;
+}
+
+}  // namespace mdevio::backend

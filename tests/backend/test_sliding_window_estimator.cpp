@@ -1,0 +1,304 @@
+// SlidingWindowEstimator on synthetic feature tracks: ideal projections of a
+// known landmark field from a known smooth trajectory, IMU from the
+// trajectory's exact derivatives, initialization from ground truth (so the
+// smoother is tested alone; the real initializer has its own tests).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "mdevio/backend/sliding_window_estimator.h"
+#include "mdevio/factors/so3.h"
+
+namespace mdevio::backend {
+namespace {
+
+constexpr double kGravity = 9.81;
+
+// Body moves on a circle of radius 2 m at 0.5 rad/s looking outward (camera z
+// = body x) at landmarks on a cylinder of radius 6 m, with roll/pitch wobble
+// and height oscillation so every IMU axis is excited.
+struct Scene {
+  std::vector<Eigen::Vector3d> landmarks;
+  Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();
+  double pixel_noise_px = 0.0;
+  std::mt19937 rng{7};
+
+  Scene() {
+    Eigen::Matrix3d R_b_c;
+    R_b_c.col(0) = Eigen::Vector3d(0, -1, 0);
+    R_b_c.col(1) = Eigen::Vector3d(0, 0, -1);
+    R_b_c.col(2) = Eigen::Vector3d(1, 0, 0);
+    T_b_c.linear() = R_b_c;
+    T_b_c.translation() = Eigen::Vector3d(0.05, 0.01, -0.02);
+    std::mt19937 g(3);
+    std::uniform_real_distribution<double> ang(0, 2 * M_PI), z(-2.5, 2.5), r(5.5, 7.0);
+    for (int i = 0; i < 1500; ++i) {
+      const double a = ang(g), rad = r(g);
+      landmarks.emplace_back(rad * std::cos(a), rad * std::sin(a), z(g));
+    }
+  }
+
+  static Eigen::Vector3d Position(double t) {
+    // The fast wobble (~2 m/s^2) makes metric scale observable within one window.
+    return Eigen::Vector3d(2.0 * std::cos(0.5 * t) + 0.25 * std::sin(2.7 * t),
+                           2.0 * std::sin(0.5 * t), 0.2 * std::sin(3.1 * t));
+  }
+  static Eigen::Quaterniond Rotation(double t) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * t, Eigen::Vector3d::UnitZ()) *
+                              Eigen::AngleAxisd(0.1 * std::sin(0.9 * t), Eigen::Vector3d::UnitY()) *
+                              Eigen::AngleAxisd(0.1 * std::sin(1.3 * t), Eigen::Vector3d::UnitX()));
+  }
+  static ImuState State(double t) {
+    const double h = 1e-4;
+    ImuState s;
+    s.p_w_b = Position(t);
+    s.q_w_b = Rotation(t);
+    s.v_w = (Position(t + h) - Position(t - h)) / (2 * h);
+    return s;
+  }
+  static ImuSample Imu(double t) {
+    const double h = 1e-4;
+    const Eigen::Vector3d a_w = (Position(t + h) - 2 * Position(t) + Position(t - h)) / (h * h);
+    const Eigen::Quaterniond q = Rotation(t);
+    ImuSample s;
+    s.t_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    s.acc = q.conjugate() * (a_w + Eigen::Vector3d(0, 0, kGravity));
+    s.gyr = LogQ(Eigen::Quaterniond(Rotation(t - h).conjugate() * Rotation(t + h))) / (2 * h);
+    return s;
+  }
+  FeatureFrame Frame(double t) {
+    const Eigen::Isometry3d T_w_c = [&] {
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Rotation(t).toRotationMatrix();
+      T.translation() = Position(t);
+      return T * T_b_c;
+    }();
+    std::normal_distribution<double> noise(0.0, pixel_noise_px / 460.0);
+    FeatureFrame f;
+    f.t_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    for (size_t i = 0; i < landmarks.size(); ++i) {
+      const Eigen::Vector3d p = T_w_c.inverse() * landmarks[i];
+      if (p.z() < 0.5 || std::abs(p.x() / p.z()) > 0.7 || std::abs(p.y() / p.z()) > 0.5) continue;
+      TrackedFeature tf;
+      tf.id = static_cast<int64_t>(i);
+      tf.normalized_point = p / p.z();
+      if (pixel_noise_px > 0) {
+        tf.normalized_point.x() += noise(rng);
+        tf.normalized_point.y() += noise(rng);
+      }
+      f.features.push_back(tf);
+    }
+    return f;
+  }
+};
+
+// Ground-truth initialization (exact states and points).
+InitializeFn GroundTruthInit(const Scene& scene) {
+  return [&scene](const std::vector<InitFrame>& frames, const Eigen::Isometry3d&) {
+    InitResult r;
+    r.success = true;
+    for (const InitFrame& f : frames) r.states.push_back(Scene::State(f.t_ns * 1e-9));
+    for (size_t i = 0; i < scene.landmarks.size(); ++i)
+      r.points_w[static_cast<int64_t>(i)] = scene.landmarks[i];
+    r.scale = 1.0;
+    return r;
+  };
+}
+
+EstimatorOptions Options(const Scene& scene) {
+  EstimatorOptions o;
+  o.T_b_c = scene.T_b_c;
+  o.imu.gravity_w = Eigen::Vector3d(0, 0, -kGravity);
+  return o;
+}
+
+struct FrameRecord {
+  double t = 0;
+  EstimatorFrameOutput out;
+  double position_error_m = 0, rotation_error_deg = 0, velocity_error_mps = 0;
+};
+
+struct RunStats {
+  std::vector<FrameRecord> frames;
+  double max_position_error_m = 0, max_rotation_error_deg = 0, max_velocity_error_mps = 0;
+  int initialized_frames = 0, failures = 0;
+
+  // Error maxima over the initialized frames with t >= t_from.
+  void Summarize(double t_from) {
+    max_position_error_m = max_rotation_error_deg = max_velocity_error_mps = 0;
+    initialized_frames = failures = 0;
+    for (const FrameRecord& r : frames) {
+      if (r.t < t_from) continue;
+      if (r.out.failure) ++failures;
+      if (!r.out.initialized) continue;
+      ++initialized_frames;
+      max_position_error_m = std::max(max_position_error_m, r.position_error_m);
+      max_rotation_error_deg = std::max(max_rotation_error_deg, r.rotation_error_deg);
+      max_velocity_error_mps = std::max(max_velocity_error_mps, r.velocity_error_mps);
+    }
+  }
+};
+
+constexpr double kImuRate = 200.0, kFrameRate = 20.0;
+
+// Feeds [0, t_end] to the estimator; `corrupt` may alter IMU samples.
+RunStats RunSequence(SlidingWindowEstimator* est, Scene* scene, double t_end,
+             const std::function<void(double, ImuSample*)>& corrupt = {}) {
+  RunStats st;
+  const int n_imu = static_cast<int>(std::round(t_end * kImuRate));
+  const int stride = static_cast<int>(kImuRate / kFrameRate);
+  for (int k = 0; k <= n_imu; ++k) {
+    const double t = k / kImuRate;
+    ImuSample s = Scene::Imu(t);
+    if (corrupt) corrupt(t, &s);
+    est->ProcessImu(s);
+    if (k % stride != 0) continue;
+    FrameRecord r;
+    r.t = t;
+    r.out = est->ProcessFrame(scene->Frame(t));
+    const ImuState gt = Scene::State(t);
+    r.position_error_m = (r.out.state.p_w_b - gt.p_w_b).norm();
+    r.velocity_error_mps = (r.out.state.v_w - gt.v_w).norm();
+    r.rotation_error_deg = r.out.state.q_w_b.angularDistance(gt.q_w_b) * 180.0 / M_PI;
+    if (std::getenv("MDEVIO_TEST_VERBOSE"))  // per-frame diagnostics on request
+      std::printf("t %.2f init %d kf %d par %.1f feat %d/%d it %d solve %.1f ms marg %.1f ms "
+                  "dp %.4f dv %.4f dth %.3f ba %.3f bg %.4f %s\n", t, r.out.initialized, r.out.keyframe,
+                  r.out.average_parallax_px, r.out.tracked_features, r.out.features_in_problem,
+                  r.out.solver_iterations, r.out.solve_ms, r.out.marginalization_ms,
+                  r.position_error_m, r.velocity_error_mps, r.rotation_error_deg, r.out.state.ba.norm(), r.out.state.bg.norm(),
+                  r.out.failure_reason.c_str());
+    st.frames.push_back(r);
+  }
+  st.Summarize(0.0);
+  return st;
+}
+
+TEST(SlidingWindowEstimator, TracksGroundTruthWithNoisyPixels) {
+  Scene scene;
+  scene.pixel_noise_px = 0.5;
+  EstimatorOptions opt = Options(scene);
+  SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
+  const RunStats st = RunSequence(&est, &scene, 6.0);
+  // 121 frames; initialization when the 11-frame window is full.
+  EXPECT_EQ(st.initialized_frames, 121 - 10);
+  EXPECT_EQ(st.failures, 0);
+  EXPECT_EQ(est.num_initializations(), 1);
+  // 6 s, ~7 m of path, 0.5 px noise: the worst frame stays within 5 cm (measured 3.2 cm);
+  // the worst rotation (measured 0.66 deg) is the tilt right after initialization.
+  EXPECT_LT(st.max_position_error_m, 0.05);
+  EXPECT_LT(st.max_rotation_error_deg, 1.0);
+  EXPECT_LT(st.max_velocity_error_mps, 0.05);
+  EXPECT_EQ(est.WindowStates().size(), 10u);  // window_size keyframes after the slide
+  std::printf("tracking: max |dp| %.4f m, |dtheta| %.4f deg, |dv| %.4f m/s\n",
+              st.max_position_error_m, st.max_rotation_error_deg, st.max_velocity_error_mps);
+}
+
+// Solving with the marginalization prior must match a full-batch solve of
+// every frame (the prior is the Schur complement of the removed part).
+TEST(SlidingWindowEstimator, MarginalizationPriorMatchesFullBatch) {
+  const double t_end = 1.5;  // 31 frames
+  auto run = [&](int window, bool use_prior, std::vector<WindowFrameState>* states) {
+    Scene scene;
+    scene.pixel_noise_px = 1.0;
+    EstimatorOptions opt = Options(scene);
+    opt.window_size = window;
+    opt.features.keyframe_parallax_px = 1e-3;  // every frame a keyframe: only marginalize old
+    opt.max_num_iterations = 20;
+    SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
+    est.set_use_marginalization_prior(use_prior);
+    RunSequence(&est, &scene, t_end);
+    est.SolveToConvergence(100);
+    *states = est.WindowStates();
+  };
+  std::vector<WindowFrameState> batch, marg, no_prior;
+  run(30, true, &batch);  // 31 frames fill the window once: one full-batch solve
+  run(5, true, &marg);
+  run(5, false, &no_prior);
+  ASSERT_EQ(marg.size(), 5u);
+  ASSERT_GE(batch.size(), 5u);
+  // Compare the last frames, which both estimates hold.
+  double marg_err = 0, no_prior_err = 0, gt_err = 0;
+  for (size_t k = 0; k < marg.size(); ++k) {
+    const WindowFrameState& b = batch[batch.size() - marg.size() + k];
+    ASSERT_EQ(b.t_ns, marg[k].t_ns);
+    marg_err = std::max(marg_err, (marg[k].state.p_w_b - b.state.p_w_b).norm());
+    no_prior_err = std::max(no_prior_err, (no_prior[k].state.p_w_b - b.state.p_w_b).norm());
+    gt_err = std::max(gt_err, (b.state.p_w_b - Scene::State(b.t_ns * 1e-9).p_w_b).norm());
+  }
+  std::printf("marginalization: |marg - batch| %.5f m, |no prior - batch| %.5f m, "
+              "|batch - gt| %.5f m\n", marg_err, no_prior_err, gt_err);
+  // Measured: 4.1 cm with the prior, 44 cm without, batch 1.9 cm from ground truth. The
+  // prior is linearized at the first, still poor, estimates (fixed linearization point, as
+  // VINS-Mono), which accounts for the remaining gap.
+  EXPECT_LT(marg_err, 0.06);
+  EXPECT_LT(marg_err, 0.25 * no_prior_err);
+}
+
+TEST(SlidingWindowEstimator, DetectsAnInjectedImuJumpAndRecovers) {
+  Scene scene;
+  EstimatorOptions opt = Options(scene);
+  SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
+  // A 0.1 s spike of 300 m/s^2 at t = 2 s: the IMU prediction jumps by ~1.5 m and 30 m/s.
+  RunStats st = RunSequence(&est, &scene, 5.0, [](double t, ImuSample* s) {
+    if (t > 1.95 && t < 2.05) s->acc.x() += 300.0;
+  });
+  std::string reason;
+  double t_failure = -1;
+  for (const FrameRecord& r : st.frames)
+    if (r.out.failure && t_failure < 0) {
+      t_failure = r.t;
+      reason = r.out.failure_reason;
+    }
+  ASSERT_GE(t_failure, 1.95) << "no failure detected after the spike";
+  EXPECT_LE(t_failure, 2.2);
+  EXPECT_FALSE(reason.empty());
+  EXPECT_EQ(est.num_initializations(), 2);
+  EXPECT_TRUE(est.initialized());
+  // After re-initialization (one window of clean data later) it tracks again.
+  st.Summarize(t_failure + 1.0);
+  EXPECT_EQ(st.failures, 0);
+  EXPECT_GT(st.initialized_frames, 30);
+  EXPECT_LT(st.max_position_error_m, 0.05);
+  EXPECT_LT(st.max_rotation_error_deg, 0.5);
+  std::printf("failure at t = %.2f s (%s); after recovery max |dp| %.4f m\n", t_failure,
+              reason.c_str(), st.max_position_error_m);
+}
+
+// The real initializer (VisualInertialInitializer) inside the estimator: the
+// world it builds is gravity-aligned with an arbitrary yaw and origin, so compare
+// yaw-free quantities: speed and tilt of every tracked frame.
+TEST(SlidingWindowEstimator, InitializesWithTheVisualInertialInitializer) {
+  Scene scene;
+  scene.pixel_noise_px = 0.5;
+  SlidingWindowEstimator est(Options(scene), InitializerOptions{});
+  const RunStats st = RunSequence(&est, &scene, 4.0);
+  double t_init = -1, max_speed_err = 0, max_tilt_deg = 0;
+  for (const FrameRecord& r : st.frames) {
+    if (!r.out.initialized) continue;
+    if (t_init < 0) t_init = r.t;
+    const ImuState gt = Scene::State(r.t);
+    max_speed_err = std::max(max_speed_err, std::abs(r.out.state.v_w.norm() - gt.v_w.norm()));
+    const Eigen::Vector3d z_est = r.out.state.q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d z_gt = gt.q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
+    max_tilt_deg = std::max(max_tilt_deg,
+                            std::acos(std::min(1.0, z_est.dot(z_gt))) * 180.0 / M_PI);
+  }
+  std::printf("initializer: first tracked frame at %.2f s, max |speed err| %.3f m/s, "
+              "max tilt err %.3f deg\n", t_init, max_speed_err, max_tilt_deg);
+  ASSERT_GE(t_init, 0.0) << "never initialized";
+  EXPECT_LE(t_init, 2.0);
+  EXPECT_EQ(st.failures, 0);
+  // Speed ~1-2 m/s: a 5 % scale error would show as > 0.05 m/s.
+  EXPECT_LT(max_speed_err, 0.05);
+  EXPECT_LT(max_tilt_deg, 1.0);
+}
+
+}  // namespace
+}  // namespace mdevio::backend
