@@ -23,11 +23,10 @@ find_package(Ceres 2.1 REQUIRED)
 add_subdirectory(factors)
 
 # Everything below may use OpenCV and the rest of the project.
-foreach(dir frontend backend evaluation datasets)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(frontend)
+add_subdirectory(backend)
+add_subdirectory(evaluation)
+add_subdirectory(datasets)
 
 if(MDEVIO_BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -3,7 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 
-# --- initialization (owned by vinit) ---
+# --- initialization ---
 # mdevio::backend_init — vision-only SfM over the window, visual-inertial
 # alignment (gyro bias, velocities, gravity, scale) and the initializer tying them.
 add_library(mdevio_backend_init
@@ -22,7 +22,7 @@ set_target_properties(mdevio_backend_init PROPERTIES POSITION_INDEPENDENT_CODE O
 mdevio_set_warnings(mdevio_backend_init)
 # --- end initialization ---
 
-# --- estimator (owned by vio) ---
+# --- estimator ---
 # mdevio::backend — the sliding-window smoother: feature manager, estimator options, estimator.
 add_library(mdevio_backend
   src/estimator_options.cpp

@@ -14,7 +14,5 @@ function(mdevio_add_test name)
 endfunction()
 
 foreach(dir factors frontend backend_init backend evaluation datasets simulator)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

@@ -1,8 +1,6 @@
-# Tests of the visual-inertial initialization (backend/, owned by vinit).
+# Tests of the visual-inertial initialization (backend/).
 mdevio_add_test(test_initial_sfm mdevio::backend_init)
 mdevio_add_test(test_visual_inertial_alignment mdevio::backend_init)
 mdevio_add_test(test_initializer mdevio::backend_init)
-# On a simulator sequence (true projections of rendered surface points), when the simulator is built.
-if(TARGET mdevio::simulator)
-  mdevio_add_test(test_initializer_simulator mdevio::backend_init mdevio::simulator)
-endif()
+# On a simulator sequence (true projections of rendered surface points).
+mdevio_add_test(test_initializer_simulator mdevio::backend_init mdevio::simulator)

@@ -2,7 +2,5 @@
 # skip with a message when it is absent.
 foreach(t test_text_table test_euroc_reader test_euroc_writer test_depth_map_io
           test_tartanair_reader test_m3ed_reader)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
-    mdevio_add_test(${t} mdevio::datasets)
-  endif()
+  mdevio_add_test(${t} mdevio::datasets)
 endforeach()

@@ -1,7 +1,5 @@
 foreach(t test_trajectory_io test_association test_alignment test_ate test_rpe test_evo_oracle)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
-    mdevio_add_test(${t} mdevio::evaluation)
-  endif()
+  mdevio_add_test(${t} mdevio::evaluation)
 endforeach()
 
 # The command-line tool: a clear failure on a missing file, and evo's KITTI 00 numbers.
