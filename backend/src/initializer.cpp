@@ -155,6 +155,8 @@ bool RefineVisualInertial(const std::vector<FeatureObservations>& obs,
   solver_options.linear_solver_type = ceres::DENSE_SCHUR;
   solver_options.max_num_iterations = options.refine_max_iterations;
   solver_options.num_threads = 1;
+  // Rejected steps (a point briefly behind a camera) are normal here; keep stderr for errors.
+  solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   *report = summary.BriefReport();
