@@ -55,10 +55,9 @@ void EstimatorOptions::Validate() const {
   if (!T_b_c.matrix().allFinite())
     throw std::invalid_argument("EstimatorOptions.T_b_c must be finite");
   Require(std::isfinite(td_s), "EstimatorOptions.td_s", td_s, "must be finite");
-  if (estimate_td)
-    throw std::invalid_argument(
-        "EstimatorOptions.estimate_td: time-offset estimation is not supported by this "
-        "estimator yet; set it false and give td");
+  Positive(max_abs_td_s, "EstimatorOptions.max_abs_td_s");
+  Require(std::abs(td_s) < max_abs_td_s, "EstimatorOptions.td_s", td_s,
+          "must be within +-max_abs_td_s");
   Positive(outlier_reprojection_px, "EstimatorOptions.outlier_reprojection_px");
   Require(min_tracked_features >= 0, "EstimatorOptions.min_tracked_features",
           min_tracked_features, "must be >= 0");
@@ -69,6 +68,8 @@ void EstimatorOptions::Validate() const {
   Positive(max_rotation_jump_deg, "EstimatorOptions.max_rotation_jump_deg");
   Require(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0,
           "EstimatorOptions.max_outlier_fraction", max_outlier_fraction, "must be in (0, 1]");
+  Require(std::isfinite(max_bridge_s) && max_bridge_s >= 0.0, "EstimatorOptions.max_bridge_s",
+          max_bridge_s, "must be finite and >= 0");
 }
 
 }  // namespace mdevio::backend

@@ -33,22 +33,41 @@ int FeatureManager::CountObservedIn(int64_t frame_id) const {
 
 KeyframeDecision FeatureManager::AddFrame(int64_t frame_id,
                                           const std::map<int64_t, Eigen::Vector3d>& points) {
+  std::map<int64_t, NewObservation> observations;
+  for (const auto& [id, pt] : points) observations[id].point = pt;
+  return AddFrame(frame_id, observations, 0.0);
+}
+
+KeyframeDecision FeatureManager::AddFrame(int64_t frame_id,
+                                          const std::map<int64_t, NewObservation>& observations,
+                                          double td_meas) {
   if (!frames_.empty() && frame_id <= frames_.back())
     throw std::invalid_argument("FeatureManager::AddFrame: frame id " + std::to_string(frame_id) +
                                 " is not larger than the newest " +
                                 std::to_string(frames_.back()));
-  frames_.push_back(frame_id);
-  KeyframeDecision d;
-  for (const auto& [id, pt] : points) {
-    if (!pt.allFinite() || std::abs(pt.z() - 1.0) > 1e-6)
+  if (!std::isfinite(td_meas))
+    throw std::invalid_argument("FeatureManager::AddFrame: td_meas of frame " +
+                                std::to_string(frame_id) + " is not finite");
+  // Validate everything before changing anything: a bad frame leaves the manager as it was.
+  for (const auto& [id, obs] : observations) {
+    if (!obs.point.allFinite() || std::abs(obs.point.z() - 1.0) > 1e-6)
       throw std::invalid_argument("FeatureManager::AddFrame: feature " + std::to_string(id) +
                                   " of frame " + std::to_string(frame_id) +
                                   " is not a finite normalized point (x, y, 1)");
+    if (!obs.velocity.allFinite())
+      throw std::invalid_argument("FeatureManager::AddFrame: feature " + std::to_string(id) +
+                                  " of frame " + std::to_string(frame_id) +
+                                  " has a non-finite velocity");
+  }
+  frames_.push_back(frame_id);
+  KeyframeDecision d;
+  for (const auto& [id, obs] : observations) {
     auto [it, inserted] = features_.try_emplace(id);
     Feature& f = it->second;
     if (inserted) f.id = id;
     else ++d.tracked;
-    f.observations.push_back(FeatureObservation{frame_id, pt, nullptr});
+    f.observations.push_back(
+        FeatureObservation{frame_id, obs.point, nullptr, obs.velocity, td_meas});
   }
   // VINS-Mono's rule: the first two frames, or a frame where tracking got thin,
   // are keyframes; otherwise the parallax between the two frames before the new one decides.

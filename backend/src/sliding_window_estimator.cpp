@@ -13,6 +13,7 @@
 #include "mdevio/factors/marginalization.h"
 #include "mdevio/factors/marginalization_prior_factor.h"
 #include "mdevio/factors/reprojection_factor.h"
+#include "mdevio/factors/reprojection_td_factor.h"
 #include "mdevio/factors/so3.h"
 
 namespace mdevio::backend {
@@ -51,6 +52,7 @@ struct SlidingWindowEstimator::Frame {
   std::vector<ImuSample> imu_samples;
   std::shared_ptr<ImuPreintegration> imu;
   bool in_problem = false;
+  std::optional<ImuState> bridged;  // the bridge state at t_ns, while one is active
 };
 
 SlidingWindowEstimator::SlidingWindowEstimator(const EstimatorOptions& options,
@@ -69,6 +71,7 @@ SlidingWindowEstimator::SlidingWindowEstimator(const EstimatorOptions& options,
     };
   }
   SetPose(options_.T_b_c, T_b_c_);
+  td_[0] = options_.td_s;
 }
 
 SlidingWindowEstimator::~SlidingWindowEstimator() = default;
@@ -141,8 +144,10 @@ std::vector<ImuSample> SlidingWindowEstimator::ImuBetween(int64_t t0_ns, int64_t
 EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& frame) {
   const auto t_start = std::chrono::steady_clock::now();
   EstimatorFrameOutput out;
-  const int64_t t_ns = frame.t_ns + static_cast<int64_t>(std::llround(options_.td_s * 1e9));
+  const double td_meas = td_[0];
+  const int64_t t_ns = frame.t_ns + static_cast<int64_t>(std::llround(td_meas * 1e9));
   out.t_ns = t_ns;
+  out.td_s = td_meas;
   if (!window_.empty() && t_ns <= window_.back()->t_ns) {
     std::ostringstream os;
     os << "SlidingWindowEstimator::ProcessFrame: frame t_ns " << frame.t_ns
@@ -165,12 +170,17 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
   } else {
     ImuBetween(t_ns, t_ns);  // the first frame must be covered too
   }
+  if (bridge_) {
+    PropagateBridge(t_ns);
+    if (bridge_) f->bridged = *bridge_;
+  }
   // Samples before the newest frame are not needed again.
   while (imu_.size() > 2 && imu_[1].t_ns <= t_ns) imu_.pop_front();
 
-  std::map<int64_t, Eigen::Vector3d> points;
-  for (const TrackedFeature& tf : frame.features) points[tf.id] = tf.normalized_point;
-  const KeyframeDecision decision = features_.AddFrame(f->id, points);
+  std::map<int64_t, NewObservation> observations;
+  for (const TrackedFeature& tf : frame.features)
+    observations[tf.id] = NewObservation{tf.normalized_point, tf.normalized_velocity};
+  const KeyframeDecision decision = features_.AddFrame(f->id, observations, td_meas);
   out.keyframe = decision.second_newest_is_keyframe;
   out.average_parallax_px = decision.average_parallax_px;
   out.tracked_features = decision.tracked;
@@ -206,6 +216,11 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
       out.state = StateOf(*NewestFrame());
       ++num_failures_;
       ResetState();
+      // The IMU prediction from the last good state carries the world frame over the gap.
+      if (options_.max_bridge_s > 0.0) {
+        bridge_ = predicted;
+        bridge_t_ns_ = bridge_start_ns_ = t_ns;
+      }
       out.total_ms = MsSince(t_start);
       return out;
     }
@@ -248,6 +263,13 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
     return;
   }
   for (size_t k = 0; k < window_.size(); ++k) SetState(result.states[k], window_[k].get());
+  std::map<int64_t, Eigen::Vector3d> points_w = result.points_w;
+  if (window_.front()->bridged) {
+    AlignToBridge(&points_w);
+    out->world_bridged = true;
+  }
+  bridge_.reset();
+  for (auto& f : window_) f->bridged.reset();
   // Preintegrations about the initialized biases.
   for (size_t k = 1; k < window_.size(); ++k) {
     const ImuState s = StateOf(*window_[k - 1]);
@@ -259,8 +281,8 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
     feat.has_depth = false;
     feat.in_problem = false;
     for (auto& o : feat.observations) o.residual = nullptr;
-    const auto p = result.points_w.find(id);
-    if (p == result.points_w.end()) continue;
+    const auto p = points_w.find(id);
+    if (p == points_w.end()) continue;
     const Eigen::Vector3d p_c = poses.at(feat.anchor_frame()).inverse() * p->second;
     if (p_c.z() > options_.features.min_depth_m) {
       feat.inv_depth[0] = 1.0 / p_c.z();
@@ -277,6 +299,38 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
   RemoveOutliers(&in_problem);
 }
 
+void SlidingWindowEstimator::PropagateBridge(int64_t t_ns) {
+  if (static_cast<double>(t_ns - bridge_start_ns_) > options_.max_bridge_s * 1e9) {
+    bridge_.reset();  // too long to dead-reckon: the next initialization starts a fresh world
+    return;
+  }
+  if (t_ns <= bridge_t_ns_) return;
+  const ImuPreintegration pre = IntegrateImuInterval(ImuBetween(bridge_t_ns_, t_ns), bridge_t_ns_,
+                                                     t_ns, options_.imu, bridge_->ba, bridge_->bg);
+  bridge_ = pre.Predict(*bridge_);
+  bridge_t_ns_ = t_ns;
+}
+
+void SlidingWindowEstimator::AlignToBridge(std::map<int64_t, Eigen::Vector3d>* points_w) {
+  // Both worlds are gravity-aligned (z up), so they differ by a yaw and a translation: take
+  // them from the oldest window frame, whose bridge state is the least drifted.
+  const Frame& f0 = *window_.front();
+  const ImuState s0 = StateOf(f0);
+  const Eigen::Matrix3d R = f0.bridged->q_w_b.toRotationMatrix() * s0.q_w_b.toRotationMatrix().transpose();
+  const double yaw = std::atan2(R(1, 0) - R(0, 1), R(0, 0) + R(1, 1));
+  const Eigen::Quaterniond q_yaw(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  const Eigen::Vector3d p_new0 = s0.p_w_b, p_old0 = f0.bridged->p_w_b;
+  auto move = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return q_yaw * (p - p_new0) + p_old0; };
+  for (auto& f : window_) {
+    ImuState s = StateOf(*f);
+    s.p_w_b = move(s.p_w_b);
+    s.q_w_b = (q_yaw * s.q_w_b).normalized();
+    s.v_w = q_yaw * s.v_w;
+    SetState(s, f.get());
+  }
+  for (auto& [id, p] : *points_w) p = move(p);
+}
+
 void SlidingWindowEstimator::ResetState() {
   problem_.reset();
   priors_.clear();
@@ -284,7 +338,9 @@ void SlidingWindowEstimator::ResetState() {
   frames_by_id_.clear();
   features_.Clear();
   initialized_ = false;
+  // A failure may come from a wrong calibration estimate: start again from the configured one.
   SetPose(options_.T_b_c, T_b_c_);
+  td_[0] = options_.td_s;
 }
 
 void SlidingWindowEstimator::BuildProblem() {
@@ -296,6 +352,11 @@ void SlidingWindowEstimator::BuildProblem() {
   priors_.clear();
   problem_->AddParameterBlock(T_b_c_, 7, &pose_manifold_);
   if (!options_.estimate_extrinsic) problem_->SetParameterBlockConstant(T_b_c_);
+  if (options_.estimate_td) {
+    problem_->AddParameterBlock(td_, 1);
+    problem_->SetParameterLowerBound(td_, 0, -options_.max_abs_td_s);
+    problem_->SetParameterUpperBound(td_, 0, options_.max_abs_td_s);
+  }
   Frame* prev = nullptr;
   for (auto& f : window_) {
     f->in_problem = false;
@@ -364,9 +425,18 @@ void SlidingWindowEstimator::AddVisualResiduals() {
       FeatureObservation& o = feat.observations[k];
       if (o.residual) continue;
       Frame* fj = frames_by_id_.at(o.frame_id);
-      o.residual = problem_->AddResidualBlock(
-          new ReprojectionFactor(pts_i, o.point.head<2>(), params), &huber_, anchor->pose,
-          fj->pose, T_b_c_, feat.inv_depth);
+      if (options_.estimate_td) {
+        const FeatureObservation& a = feat.observations.front();
+        o.residual = problem_->AddResidualBlock(
+            new ReprojectionTdFactor(TimedObservation{pts_i, a.velocity, a.td_meas},
+                                     TimedObservation{o.point.head<2>(), o.velocity, o.td_meas},
+                                     params),
+            &huber_, anchor->pose, fj->pose, T_b_c_, feat.inv_depth, td_);
+      } else {
+        o.residual = problem_->AddResidualBlock(
+            new ReprojectionFactor(pts_i, o.point.head<2>(), params), &huber_, anchor->pose,
+            fj->pose, T_b_c_, feat.inv_depth);
+      }
     }
   }
 }

@@ -145,8 +145,30 @@ TEST(FeatureManager, RejectsBadInputWithAClearMessage) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("feature 7"), std::string::npos) << e.what();
   }
-  fm.AddFrame(1, {});
-  EXPECT_THROW(fm.AddFrame(1, {}), std::invalid_argument);  // ids must increase
+  const std::map<int64_t, Eigen::Vector3d> none;
+  fm.AddFrame(1, none);
+  EXPECT_THROW(fm.AddFrame(1, none), std::invalid_argument);  // ids must increase
+  // A rejected frame changes nothing: the first (good) feature is not added either.
+  std::map<int64_t, NewObservation> obs{{3, NewObservation{Eigen::Vector3d(0.1, 0.2, 1.0), Eigen::Vector2d::Zero()}},
+                                        {9, NewObservation{Eigen::Vector3d(0.1, 0.2, 1.0),
+                                                           Eigen::Vector2d(NAN, 0.0)}}};
+  try {
+    fm.AddFrame(2, obs, 0.0);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("feature 9"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("velocity"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fm.features().empty());
+  EXPECT_EQ(fm.frames().size(), 1u);
+  EXPECT_THROW(fm.AddFrame(2, std::map<int64_t, NewObservation>{}, INFINITY), std::invalid_argument);
+  // Velocity and td_meas are stored with the observation.
+  obs.at(9).velocity = Eigen::Vector2d(0.3, -0.1);
+  fm.AddFrame(2, obs, 0.004);
+  const FeatureObservation* o = fm.features().at(9).Find(2);
+  ASSERT_NE(o, nullptr);
+  EXPECT_EQ(o->velocity, Eigen::Vector2d(0.3, -0.1));
+  EXPECT_EQ(o->td_meas, 0.004);
   FeatureManagerOptions opt;
   opt.keyframe_parallax_px = -1.0;
   try {

@@ -28,6 +28,7 @@ struct Scene {
   std::vector<Eigen::Vector3d> landmarks;
   Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();
   double pixel_noise_px = 0.0;
+  double td_true_s = 0.0;  // IMU time = image stamp + td_true_s
   std::mt19937 rng{7};
 
   Scene() {
@@ -73,22 +74,30 @@ struct Scene {
     s.gyr = LogQ(Eigen::Quaterniond(Rotation(t - h).conjugate() * Rotation(t + h))) / (2 * h);
     return s;
   }
+  Eigen::Isometry3d CameraPose(double t) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Rotation(t).toRotationMatrix();
+    T.translation() = Position(t);
+    return T * T_b_c;
+  }
+  // The image taken at true (IMU-clock) time t, stamped t - td_true as a camera whose clock
+  // lags by td_true would; velocities are exact (normalized units per second).
   FeatureFrame Frame(double t) {
-    const Eigen::Isometry3d T_w_c = [&] {
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.linear() = Rotation(t).toRotationMatrix();
-      T.translation() = Position(t);
-      return T * T_b_c;
-    }();
+    const Eigen::Isometry3d T_w_c = CameraPose(t);
+    const double h = 1e-4;
+    const Eigen::Isometry3d T_c_w_minus = CameraPose(t - h).inverse();
+    const Eigen::Isometry3d T_c_w_plus = CameraPose(t + h).inverse();
     std::normal_distribution<double> noise(0.0, pixel_noise_px / 460.0);
     FeatureFrame f;
-    f.t_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    f.t_ns = static_cast<int64_t>(std::llround((t - td_true_s) * 1e9));
     for (size_t i = 0; i < landmarks.size(); ++i) {
       const Eigen::Vector3d p = T_w_c.inverse() * landmarks[i];
       if (p.z() < 0.5 || std::abs(p.x() / p.z()) > 0.7 || std::abs(p.y() / p.z()) > 0.5) continue;
       TrackedFeature tf;
       tf.id = static_cast<int64_t>(i);
       tf.normalized_point = p / p.z();
+      const Eigen::Vector3d pm = T_c_w_minus * landmarks[i], pp = T_c_w_plus * landmarks[i];
+      tf.normalized_velocity = (pp.head<2>() / pp.z() - pm.head<2>() / pm.z()) / (2 * h);
       if (pixel_noise_px > 0) {
         tf.normalized_point.x() += noise(rng);
         tf.normalized_point.y() += noise(rng);
@@ -149,8 +158,10 @@ struct RunStats {
 constexpr double kImuRate = 200.0, kFrameRate = 20.0;
 
 // Feeds [0, t_end] to the estimator; `corrupt` may alter IMU samples.
+// `blank(t)` true: the frame at t has no features.
 RunStats RunSequence(SlidingWindowEstimator* est, Scene* scene, double t_end,
-             const std::function<void(double, ImuSample*)>& corrupt = {}) {
+                     const std::function<void(double, ImuSample*)>& corrupt = {},
+                     const std::function<bool(double)>& blank = {}) {
   RunStats st;
   const int n_imu = static_cast<int>(std::round(t_end * kImuRate));
   const int stride = static_cast<int>(kImuRate / kFrameRate);
@@ -159,17 +170,23 @@ RunStats RunSequence(SlidingWindowEstimator* est, Scene* scene, double t_end,
     ImuSample s = Scene::Imu(t);
     if (corrupt) corrupt(t, &s);
     est->ProcessImu(s);
+    // With a time offset, a frame is processed once the IMU runs max_abs_td_s past its stamp.
+    const double lag = scene->td_true_s != 0.0 ? 0.1 : 0.0;
     if (k % stride != 0) continue;
+    const double t_frame = t - lag;
+    if (t_frame < scene->td_true_s) continue;  // stamped before the IMU starts
     FrameRecord r;
-    r.t = t;
-    r.out = est->ProcessFrame(scene->Frame(t));
-    const ImuState gt = Scene::State(t);
+    r.t = t_frame;
+    FeatureFrame frame = scene->Frame(t_frame);
+    if (blank && blank(t_frame)) frame.features.clear();
+    r.out = est->ProcessFrame(frame);
+    const ImuState gt = Scene::State(t_frame);
     r.position_error_m = (r.out.state.p_w_b - gt.p_w_b).norm();
     r.velocity_error_mps = (r.out.state.v_w - gt.v_w).norm();
     r.rotation_error_deg = r.out.state.q_w_b.angularDistance(gt.q_w_b) * 180.0 / M_PI;
     if (std::getenv("MDEVIO_TEST_VERBOSE"))  // per-frame diagnostics on request
       std::printf("t %.2f init %d kf %d par %.1f feat %d/%d it %d solve %.1f ms marg %.1f ms "
-                  "dp %.4f dv %.4f dth %.3f ba %.3f bg %.4f %s\n", t, r.out.initialized, r.out.keyframe,
+                  "dp %.4f dv %.4f dth %.3f ba %.3f bg %.4f %s\n", t_frame, r.out.initialized, r.out.keyframe,
                   r.out.average_parallax_px, r.out.tracked_features, r.out.features_in_problem,
                   r.out.solver_iterations, r.out.solve_ms, r.out.marginalization_ms,
                   r.position_error_m, r.velocity_error_mps, r.rotation_error_deg, r.out.state.ba.norm(), r.out.state.bg.norm(),
@@ -244,6 +261,9 @@ TEST(SlidingWindowEstimator, MarginalizationPriorMatchesFullBatch) {
 TEST(SlidingWindowEstimator, DetectsAnInjectedImuJumpAndRecovers) {
   Scene scene;
   EstimatorOptions opt = Options(scene);
+  // Dead reckoning through the corrupted samples would tie the new world to a wrong state;
+  // this test checks the re-initialization itself (ground truth defines its world).
+  opt.max_bridge_s = 0.0;
   SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
   // A 0.1 s spike of 300 m/s^2 at t = 2 s: the IMU prediction jumps by ~1.5 m and 30 m/s.
   RunStats st = RunSequence(&est, &scene, 5.0, [](double t, ImuSample* s) {
@@ -269,6 +289,109 @@ TEST(SlidingWindowEstimator, DetectsAnInjectedImuJumpAndRecovers) {
   EXPECT_LT(st.max_rotation_error_deg, 0.5);
   std::printf("failure at t = %.2f s (%s); after recovery max |dp| %.4f m\n", t_failure,
               reason.c_str(), st.max_position_error_m);
+}
+
+// After a failure, a real initializer builds a new world with its own yaw and origin. The
+// estimator ties it to the old one through the IMU-propagated last good state, so the
+// trajectory continues. Here every re-initialization returns the truth in a world rotated by
+// 40 deg of yaw and shifted by (3, -2, 0.5) m; the features vanish for 0.3 s at t = 2 s.
+TEST(SlidingWindowEstimator, ReinitializationKeepsTheWorldFrame) {
+  Scene scene;
+  scene.pixel_noise_px = 0.5;
+  auto run = [&](double max_bridge_s, RunStats* st, bool* bridged) {
+    int calls = 0;
+    const Eigen::Quaterniond q_off(Eigen::AngleAxisd(40.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+    const Eigen::Vector3d p_off(3.0, -2.0, 0.5);
+    InitializeFn gt = GroundTruthInit(scene);
+    InitializeFn init = [&](const std::vector<InitFrame>& frames, const Eigen::Isometry3d& T) {
+      InitResult r = gt(frames, T);
+      if (calls++ == 0) return r;
+      for (ImuState& s : r.states) {
+        s.p_w_b = q_off * s.p_w_b + p_off;
+        s.q_w_b = q_off * s.q_w_b;
+        s.v_w = q_off * s.v_w;
+      }
+      for (auto& [id, p] : r.points_w) p = q_off * p + p_off;
+      return r;
+    };
+    EstimatorOptions opt = Options(scene);
+    opt.max_bridge_s = max_bridge_s;
+    SlidingWindowEstimator est(opt, InitializerOptions{}, init);
+    *st = RunSequence(&est, &scene, 5.0, {}, [](double t) { return t > 1.99 && t < 2.3; });
+    *bridged = false;
+    for (const FrameRecord& r : st->frames) *bridged |= r.out.just_initialized && r.out.world_bridged;
+    EXPECT_EQ(est.num_initializations(), 2);
+    st->Summarize(3.0);  // well after the re-initialization
+  };
+  RunStats with, without;
+  bool bridged_with = false, bridged_without = true;
+  run(10.0, &with, &bridged_with);
+  run(0.0, &without, &bridged_without);
+  EXPECT_TRUE(bridged_with);
+  EXPECT_FALSE(bridged_without);
+  EXPECT_GT(with.initialized_frames, 30);
+  // ~1 s of exact-IMU dead reckoning from the last good state: centimetres (measured in the
+  // printout); the unbridged run sits in the initializer's own world, metres away.
+  EXPECT_LT(with.max_position_error_m, 0.1);
+  EXPECT_LT(with.max_rotation_error_deg, 1.0);
+  EXPECT_GT(without.max_position_error_m, 2.0);
+  std::printf("re-initialization: bridged max |dp| %.4f m, |dtheta| %.3f deg; fresh world "
+              "max |dp| %.2f m\n", with.max_position_error_m, with.max_rotation_error_deg,
+              without.max_position_error_m);
+}
+
+// The camera clock lags the IMU by 15 ms; started from td = 0, the estimate converges to it.
+TEST(SlidingWindowEstimator, EstimatesTheCameraImuTimeOffset) {
+  Scene scene;
+  scene.pixel_noise_px = 0.5;
+  scene.td_true_s = 0.015;
+  auto run = [&](bool estimate, double* td, double* err) {
+    EstimatorOptions opt = Options(scene);
+    opt.estimate_td = estimate;
+    SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
+    RunStats st = RunSequence(&est, &scene, 8.0);
+    EXPECT_EQ(st.failures, 0);
+    *td = est.td_s();
+    // Position error at the true instant of each frame's state (stamp + td in use).
+    *err = 0;
+    for (const FrameRecord& r : st.frames) {
+      if (!r.out.initialized || r.t < 4.0) continue;
+      const ImuState gt = Scene::State(r.out.t_ns * 1e-9);
+      *err = std::max(*err, (r.out.state.p_w_b - gt.p_w_b).norm());
+    }
+  };
+  double td_est = 0, err_est = 0, td_fixed = 0, err_fixed = 0;
+  run(true, &td_est, &err_est);
+  run(false, &td_fixed, &err_fixed);
+  std::printf("time offset: true %.4f s, estimated %.5f s; max |dp| after 4 s %.4f m "
+              "(with td fixed at 0: %.4f m)\n", scene.td_true_s, td_est, err_est, err_fixed);
+  EXPECT_NEAR(td_est, scene.td_true_s, 0.001);
+  EXPECT_EQ(td_fixed, 0.0);
+  EXPECT_LT(err_est, 0.05);
+}
+
+// Refining a perturbed camera-IMU extrinsic (2 deg, 3 cm off) brings it back.
+TEST(SlidingWindowEstimator, RefinesThePerturbedExtrinsic) {
+  Scene scene;
+  scene.pixel_noise_px = 0.5;
+  EstimatorOptions opt = Options(scene);
+  Eigen::Isometry3d T_wrong = scene.T_b_c;
+  T_wrong.linear() = T_wrong.linear() *
+      Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  T_wrong.translation() += Eigen::Vector3d(0.02, -0.02, 0.01);
+  opt.T_b_c = T_wrong;
+  opt.estimate_extrinsic = true;
+  SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
+  const RunStats st = RunSequence(&est, &scene, 8.0);
+  EXPECT_EQ(st.failures, 0);
+  const Eigen::Isometry3d T = est.T_b_c();
+  const double rot_err_deg =
+      Eigen::AngleAxisd(T.rotation().transpose() * scene.T_b_c.rotation()).angle() * 180.0 / M_PI;
+  const double trans_err_m = (T.translation() - scene.T_b_c.translation()).norm();
+  std::printf("extrinsic: start 2 deg / %.3f m off, after 8 s %.3f deg / %.4f m\n",
+              (T_wrong.translation() - scene.T_b_c.translation()).norm(), rot_err_deg, trans_err_m);
+  EXPECT_LT(rot_err_deg, 0.3);
+  EXPECT_LT(trans_err_m, 0.015);
 }
 
 // The real initializer (VisualInertialInitializer) inside the estimator: the

@@ -51,8 +51,11 @@ struct EstimatorOptions {
   // Camera-IMU calibration.
   Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();
   bool estimate_extrinsic = false;
-  double td_s = 0.0;  // camera time = IMU time - td (applied to image stamps; not estimated)
-  bool estimate_td = false;  // not supported yet: Validate() rejects true
+  // Time offset: IMU time = image time + td. With estimate_td, td_s is the initial value and
+  // the reprojection residuals carry td as a state (reprojection_td_factor.h).
+  double td_s = 0.0;
+  bool estimate_td = false;
+  double max_abs_td_s = 0.1;  // bound on the estimate (Ceres box constraint)
 
   // Outliers: a feature whose mean reprojection error over its observations
   // exceeds this (px at focal_length_px) after a solve is removed.
@@ -67,6 +70,12 @@ struct EstimatorOptions {
   double max_velocity_jump_mps = 5.0;
   double max_rotation_jump_deg = 50.0;
   double max_outlier_fraction = 0.5;  // of the window's features, removed in one solve
+
+  // After a failure, the last good state is carried forward by the IMU alone until the
+  // estimator re-initializes, and the new world frame is tied to it (yaw and position), so
+  // the trajectory continues instead of restarting at the origin. A gap longer than this
+  // (dead reckoning drifts quadratically) starts a fresh world frame instead.
+  double max_bridge_s = 10.0;
 
   void Validate() const;  // throws std::invalid_argument naming the field
 };

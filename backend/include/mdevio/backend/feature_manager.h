@@ -28,6 +28,16 @@ struct FeatureObservation {
   int64_t frame_id = 0;
   Eigen::Vector3d point = Eigen::Vector3d::UnitZ();  // normalized (x, y, 1) in that camera
   ceres::ResidualBlockId residual = nullptr;          // set by the estimator, null if none
+  // For time-offset estimation (reprojection_td_factor.h): the point's image velocity
+  // (normalized units per second) and the offset estimate in use when it was stored.
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  double td_meas = 0.0;
+};
+
+// One observation handed to AddFrame().
+struct NewObservation {
+  Eigen::Vector3d point = Eigen::Vector3d::UnitZ();    // normalized (x, y, 1)
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  // normalized units per second
 };
 
 struct Feature {
@@ -56,6 +66,10 @@ class FeatureManager {
 
   // Appends a frame (id larger than every previous one) with its observations
   // (feature id -> normalized point) and applies VINS-Mono's keyframe rule.
+  // td_meas is stored with every observation (the time offset the frame's time used).
+  KeyframeDecision AddFrame(int64_t frame_id, const std::map<int64_t, NewObservation>& observations,
+                            double td_meas = 0.0);
+  // Points only (zero velocity).
   KeyframeDecision AddFrame(int64_t frame_id, const std::map<int64_t, Eigen::Vector3d>& points);
 
   // Linear (DLT) triangulation, in the anchor camera, of every feature without

@@ -29,6 +29,7 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -70,6 +71,10 @@ struct EstimatorFrameOutput {
   int num_imu_repropagations = 0;
   bool failure = false;             // failure detected: the estimator was reset
   std::string failure_reason;
+  // Re-initialized on this frame in the world frame of before the failure (the gap bridged
+  // by the IMU, EstimatorOptions::max_bridge_s); false on a fresh world frame.
+  bool world_bridged = false;
+  double td_s = 0.0;                // time offset in use (the estimate, with estimate_td)
   std::string init_failure_reason;  // last initialization attempt, when it failed
   double solve_ms = 0.0, marginalization_ms = 0.0, total_ms = 0.0;
   int solver_iterations = 0;
@@ -96,6 +101,7 @@ class SlidingWindowEstimator {
   std::vector<WindowFrameState> WindowStates() const;
   const FeatureManager& feature_manager() const { return features_; }
   Eigen::Isometry3d T_b_c() const;
+  double td_s() const { return td_[0]; }  // IMU time = image time + td
   // Solves the current problem again (tests: a converged solve of the same window).
   void SolveToConvergence(int max_iterations);
   // Tests: with false, marginalization removes blocks but adds no prior.
@@ -106,6 +112,10 @@ class SlidingWindowEstimator {
   Frame* NewestFrame() const { return window_.back().get(); }
   std::vector<ImuSample> ImuBetween(int64_t t0_ns, int64_t t1_ns) const;
   void TryInitialize(EstimatorFrameOutput* out);
+  // Carries the bridge state (the last good state, IMU-propagated) to t_ns.
+  void PropagateBridge(int64_t t_ns);
+  // Moves the freshly initialized window into the bridged world frame (yaw + translation).
+  void AlignToBridge(std::map<int64_t, Eigen::Vector3d>* points_w);
   void ResetState();
   void BuildProblem();
   void AddFrameToProblem(Frame* frame, Frame* previous);
@@ -140,6 +150,10 @@ class SlidingWindowEstimator {
   bool use_prior_ = true;
 
   double T_b_c_[7];
+  double td_[1];
+  // After a failure: the last good state carried forward by the IMU (see max_bridge_s).
+  std::optional<ImuState> bridge_;
+  int64_t bridge_t_ns_ = 0, bridge_start_ns_ = 0;
   ceres::HuberLoss huber_;
   PoseManifold pose_manifold_;
   std::unique_ptr<ceres::Problem> problem_;
