@@ -8,11 +8,13 @@ function(mdevio_add_test name)
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${ARGN})
   mdevio_set_warnings(${name})
   # MDEVIO_SHARED_DATA: the reference files in ../shared/data; tests skip when absent.
+  # MDEVIO_SOURCE_DIR: the checkout (for config/ files).
   target_compile_definitions(${name} PRIVATE
-    MDEVIO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+    MDEVIO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    MDEVIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir factors frontend backend_init backend evaluation datasets simulator)
+foreach(dir factors frontend backend_init backend evaluation datasets simulator vio)
   add_subdirectory(${dir})
 endforeach()

@@ -66,6 +66,11 @@ KeyframeDecision FeatureManager::AddFrame(int64_t frame_id,
     Feature& f = it->second;
     if (inserted) f.id = id;
     else ++d.tracked;
+    // A new track has no velocity in its first frame (the tracker measures it against the
+    // previous one); the second frame's velocity is the best value for it, and leaving it zero
+    // would bias the time offset.
+    if (!f.observations.empty() && f.observations.back().velocity.isZero())
+      f.observations.back().velocity = obs.velocity;
     f.observations.push_back(
         FeatureObservation{frame_id, obs.point, nullptr, obs.velocity, td_meas});
   }

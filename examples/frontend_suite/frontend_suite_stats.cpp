@@ -3,8 +3,10 @@
 // docs/frontend.md. Progress goes to stderr, the table to stdout.
 //   frontend_suite_stats                       # first 10 s of every sequence, seed 1
 //   frontend_suite_stats --only fast_stairwell dim_fast_blur --seconds 5
-// Variants: the baseline tracker; Inverse DIFT fed the stable network's latest map that respects
-// its latency; LK started from the ground-truth rotation between frames (standing in for the gyro).
+// Variants: the baseline tracker (default options); the same without the absolute corner floor
+// (VINS-Mono's detection); Inverse DIFT fed the stable network's latest map that respects its
+// latency; LK started from the ground-truth rotation between frames (standing in for the gyro).
+// --sweep adds a grid over corner_min_eigenvalue and detect_on_equalized.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -57,6 +59,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "simulator seed (same seed, same sequence)");
   app.add_option("--threads", threads, "render threads (the statistics do not depend on it)")->check(CLI::Range(1, 16));
+  bool sweep = false;
+  app.add_flag("--sweep", sweep,
+               "add variants over the absolute corner floor and the detection image (tuning of "
+               "corner_min_eigenvalue / detect_on_equalized)");
   app.add_option("--shared-data", shared, "folder with trajectories/euroc/ (for euroc_mav; skipped when absent)");
   CLI11_PARSE(app, argc, argv);
 
@@ -77,11 +83,28 @@ int main(int argc, char** argv) {
     }
   }
 
-  const std::vector<VariantSpec> specs = {
+  // "baseline" is the tracker's defaults; "no corner floor" is VINS-Mono's detection (relative
+  // quality only), which the floor replaced as the default.
+  const auto no_floor = [](mdevio::KltTrackerOptions* o) { o->corner_min_eigenvalue = 0.0; };
+  std::vector<VariantSpec> specs = {
       {"baseline"},
+      {"no corner floor (VINS-Mono)", DepthUse::kNone, mdevio::DiftVariant::kInverse, true, false, no_floor},
       {"Inverse DIFT", DepthUse::kDiftLatest, mdevio::DiftVariant::kInverse},
       {"rotation prediction (ground truth)", DepthUse::kNone, mdevio::DiftVariant::kInverse, true, true},
   };
+  if (sweep) {
+    for (const bool on_equalized : {true, false}) {
+      for (const double floor : {0.0, 0.5, 1.0, 2.0, 4.0, 8.0}) {
+        char label[96];
+        std::snprintf(label, sizeof(label), "floor %.1f, detect on %s", floor, on_equalized ? "CLAHE" : "raw");
+        specs.push_back({label, DepthUse::kNone, mdevio::DiftVariant::kInverse, true, false,
+                         [=](mdevio::KltTrackerOptions* o) {
+                           o->corner_min_eigenvalue = floor;
+                           o->detect_on_equalized = on_equalized;
+                         }});
+      }
+    }
+  }
 
   std::vector<std::string> rows;
   std::vector<std::string> skipped;
@@ -125,14 +148,14 @@ int main(int argc, char** argv) {
       std::string variant = s.variant;
       if (specs[k].depth != DepthUse::kNone && !result.has_networks) variant += " (no network)";
       rows.push_back("| " + (k == 0 ? s.sequence + " | " + std::to_string(s.frames) : std::string(" | ")) + " | " +
-                     variant + " | " + Fixed1(s.mean_track_length) + " | " + Sig3(s.median_px) + " | " +
+                     variant + " | " + Fixed1(s.features_per_frame) + " | " + Fixed1(s.mean_track_length) + " | " + Sig3(s.median_px) + " | " +
                      Sig3(s.p95_px) + " | " + Sig3(100.0 * s.outlier_fraction) + "% |");
     }
   }
   std::fprintf(stderr, "done in %.0f s\n", Seconds(start));
 
-  std::printf("| sequence | frames | variant | mean track length | median px | 95th px | outliers > 1 px |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| sequence | frames | variant | features/frame | mean track length | median px | 95th px | outliers > 1 px |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const std::string& r : rows) std::printf("%s\n", r.c_str());
   for (const std::string& name : skipped) std::printf("\n%s skipped: no trajectory under --shared-data.\n", name.c_str());
   return 0;

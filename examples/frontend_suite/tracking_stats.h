@@ -48,6 +48,8 @@ struct VariantSpec {
   bool equalize = true;  // CLAHE, on by default as in VINS-Mono
   // Start LK from the true camera rotation between frames, standing in for the gyro.
   bool predict_rotation = false;
+  // Further changes to the tracker's default options (e.g. the corner floor), applied last.
+  std::function<void(KltTrackerOptions*)> tweak = nullptr;
 };
 
 struct TrackingStats {
@@ -161,6 +163,7 @@ class Variant {
     o.equalize = spec.equalize;
     o.dift.enabled = spec.depth != DepthUse::kNone;
     o.dift.variant = spec.dift;
+    if (spec.tweak) spec.tweak(&o);
     return o;
   }
 

@@ -21,7 +21,8 @@ namespace mdevio {
 struct KltTracker::State {
   explicit State(const KltTrackerOptions& o)
       : dift(o.dift),
-        detector(ShiTomasiOptions{o.corner_quality, o.min_distance_px, o.corner_block_size}) {}
+        detector(ShiTomasiOptions{o.corner_quality, o.min_distance_px, o.corner_block_size,
+                                  o.corner_min_eigenvalue}) {}
 
   DiftComposer dift;
   ShiTomasiDetector detector;
@@ -304,7 +305,15 @@ const FeatureFrame& KltTracker::Track(std::int64_t t_ns, const cv::Mat& image,
   const int n_new = o.max_features - static_cast<int>(s.ids.size());
   s.new_px.clear();
   if (n_new > 0) {
-    s.detector.Detect(s.tracking, s.mask, n_new, &s.new_px);
+    if (!o.equalize) {
+      s.detector.Detect(s.tracking, s.mask, n_new, &s.new_px);
+    } else if (!o.detect_on_equalized) {
+      s.detector.Detect(*base, s.mask, n_new, &s.new_px);
+    } else {
+      // Ranked on the CLAHE image, floored on the unequalized one (CLAHE's grey levels are not
+      // absolute: it stretches noise on a blank wall to full contrast).
+      s.detector.Detect(s.tracking, *base, s.mask, n_new, &s.new_px);
+    }
   }
   const std::size_t n_kept = s.ids.size();
   for (const cv::Point2f& p : s.new_px) {

@@ -22,7 +22,12 @@ void KltTrackerOptions::Validate() const {
   if (!(corner_quality > 0.0 && corner_quality < 1.0)) {
     Fail("corner_quality", corner_quality, "must be in (0, 1)");
   }
-  if (corner_block_size < 3) Fail("corner_block_size", corner_block_size, "must be >= 3");
+  if (corner_block_size < 3 || corner_block_size % 2 == 0) {
+    Fail("corner_block_size", corner_block_size, "must be odd and >= 3");
+  }
+  if (!(corner_min_eigenvalue >= 0.0 && corner_min_eigenvalue < 1e6)) {
+    Fail("corner_min_eigenvalue", corner_min_eigenvalue, "must be in [0, 1e6) (grey levels / px)^2");
+  }
   if (lk_window_px < 3 || lk_window_px % 2 == 0) {
     Fail("lk_window_px", lk_window_px, "must be odd and >= 3");
   }
@@ -41,7 +46,8 @@ void KltTrackerOptions::Validate() const {
 
 std::ostream& operator<<(std::ostream& os, const KltTrackerOptions& o) {
   os << "KltTrackerOptions{max_features=" << o.max_features << " min_distance_px=" << o.min_distance_px
-     << " corner_quality=" << o.corner_quality << " lk_window_px=" << o.lk_window_px
+     << " corner_quality=" << o.corner_quality << " corner_min_eigenvalue=" << o.corner_min_eigenvalue
+     << " detect_on_equalized=" << o.detect_on_equalized << " lk_window_px=" << o.lk_window_px
      << " lk_max_level=" << o.lk_max_level << " backward_check=" << o.backward_check
      << " border_px=" << o.border_px << " fundamental_ransac=" << o.fundamental_ransac
      << " ransac.threshold_px=" << o.ransac.threshold_px << " equalize=" << o.equalize

@@ -9,11 +9,15 @@
 //    solve, for a linear problem and for a pose graph with a Huber edge, also
 //    after two successive marginalizations;
 //  - robust-loss handling against hand-computed Hessians; eigenvalue
-//    thresholding of a gauge freedom; bad input.
+//    thresholding of a gauge freedom; bad input;
+//  - the structured fast path (block elimination of independent blocks,
+//    Cholesky prior) and the dense path against an independent dense SVD
+//    reference on window-shaped problems, full rank and rank-deficient.
 #include "mdevio/factors/marginalization.h"
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -21,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/SVD>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/ceres.h>
 #include <ceres/manifold.h>
@@ -639,6 +644,352 @@ TEST_F(PoseGraph, PriorJacobiansMatchNumericAwayFromX0) {
     // |J_prior| ~ 1e2 here (sigmas 0.02-0.05), so the same relative tolerance as above.
     EXPECT_TRUE(CheckAgainstNumeric(prior, res.prior.blocks, manifolds, 1e-6, 1e-7));
   }
+}
+
+// ---------------------------------------------------------------- structured fast path
+
+// A sliding-window-shaped problem with affine residuals in the ambient
+// parameters: poses (Pose chart), speed_bias (9), one extrinsic (Pose) and
+// features (Euclidean(feature_dim), inverse depths for 1) anchored in frame 0.
+// Residuals as in the estimator: an IMU-like 15-dim residual (pose0, sb0,
+// pose1, sb1), 2-dim reprojection-like residuals (pose0, pose_j, ex, feature)
+// under Huber(1) (some in its linear region), and optionally a previous prior
+// over every pose, sb0 and the extrinsic. Options create rank deficiencies.
+struct WindowConfig {
+  int frames = 6;
+  int features = 12;
+  int feature_dim = 1;
+  bool prior = true;
+  bool translation_gauge = false;  // residuals see pose positions only as differences
+  int uninformed_feature = -1;     // its residuals do not depend on it (D_i = 0)
+  int weak_feature = -1;           // its Jacobian scaled by 1e-9 (below the threshold)
+  bool unobserved_gyro_bias = false;  // sb0's last 3 columns never appear
+};
+
+struct WindowProblem {
+  struct Residual {
+    std::shared_ptr<LinearCost> cost;
+    bool robust;
+    std::vector<double*> blocks;
+  };
+  std::vector<std::vector<double>> pose, sb, feature;
+  std::vector<double> ex;
+  std::vector<Residual> residuals;
+  std::vector<std::pair<double*, BlockChart>> declared;  // declaration order
+  std::vector<double*> marginalized;
+  ceres::HuberLoss huber{1.0};
+
+  WindowProblem(const WindowConfig& cfg, std::mt19937& rng) {
+    auto random_pose = [&] {
+      const Eigen::Quaterniond q = RandomRotation(rng, 2.0);
+      const Eigen::VectorXd p = RandomVector(rng, 3, 1.0);
+      return std::vector<double>{p[0], p[1], p[2], q.x(), q.y(), q.z(), q.w()};
+    };
+    for (int k = 0; k < cfg.frames; ++k) {
+      pose.push_back(random_pose());
+      const Eigen::VectorXd v = RandomVector(rng, 9, 0.3);
+      sb.emplace_back(v.data(), v.data() + 9);
+    }
+    ex = random_pose();
+    for (int f = 0; f < cfg.features; ++f) {
+      const Eigen::VectorXd v = RandomVector(rng, cfg.feature_dim, 0.5).array() + 1.0;
+      feature.emplace_back(v.data(), v.data() + v.size());
+    }
+    // Declared interleaved (as the estimator does on first use), not grouped.
+    for (int k = 0; k < cfg.frames; ++k) {
+      declared.push_back({pose[k].data(), BlockChart::Pose()});
+      declared.push_back({sb[k].data(), BlockChart::Euclidean(9)});
+      if (k == 0) declared.push_back({ex.data(), BlockChart::Pose()});
+      for (int f = k; f < cfg.features; f += cfg.frames)
+        declared.push_back({feature[f].data(), BlockChart::Euclidean(cfg.feature_dim)});
+    }
+    marginalized = {pose[0].data(), sb[0].data()};
+    for (auto& f : feature) marginalized.push_back(f.data());
+
+    // Residual r = A x - z with z set so that r at the current x is `target`.
+    auto add = [&](std::vector<double*> blocks, std::vector<Eigen::MatrixXd> A,
+                   const Eigen::VectorXd& target, bool robust) {
+      if (cfg.translation_gauge) {  // position columns of the poses sum to zero
+        std::vector<int> poses;
+        for (size_t i = 0; i < blocks.size(); ++i)
+          for (auto& p : pose)
+            if (blocks[i] == p.data()) poses.push_back(static_cast<int>(i));
+        Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(A[0].rows(), 3);
+        for (size_t i = 1; i < poses.size(); ++i) sum += A[poses[i]].leftCols(3);
+        A[poses[0]].leftCols(3) = -sum;
+      }
+      Eigen::VectorXd z = -target;
+      for (size_t i = 0; i < blocks.size(); ++i)
+        z += A[i] * Eigen::Map<const Eigen::VectorXd>(blocks[i], A[i].cols());
+      residuals.push_back({std::make_shared<LinearCost>(A, z), robust, blocks});
+    };
+    {
+      Eigen::MatrixXd A_sb0 = RandomMatrix(rng, 15, 9, 30.0);
+      if (cfg.unobserved_gyro_bias) A_sb0.rightCols(3).setZero();
+      add({pose[0].data(), sb[0].data(), pose[1].data(), sb[1].data()},
+          {RandomMatrix(rng, 15, 7, 30.0), A_sb0, RandomMatrix(rng, 15, 7, 30.0),
+           RandomMatrix(rng, 15, 9, 30.0)},
+          RandomVector(rng, 15, 1.0), false);
+    }
+    std::uniform_int_distribution<int> track(1, cfg.frames - 1);
+    for (int f = 0; f < cfg.features; ++f) {
+      // An inverse depth (feature 0) may be seen only once more; a 3-D point
+      // needs two more views (4 rows) to be determined.
+      const int last = cfg.feature_dim == 1 ? (f == 0 ? 1 : track(rng)) : std::max(2, track(rng));
+      for (int k = 1; k <= last; ++k) {
+        Eigen::MatrixXd A_f = RandomMatrix(rng, 2, cfg.feature_dim, 300.0);
+        if (f == cfg.uninformed_feature) A_f.setZero();
+        if (f == cfg.weak_feature) A_f *= 1e-9;
+        // Every fourth residual lands in Huber's linear region.
+        const double scale = (f + k) % 4 == 0 ? 3.0 : 0.5;
+        add({pose[0].data(), pose[k].data(), ex.data(), feature[f].data()},
+            {RandomMatrix(rng, 2, 7, 300.0), RandomMatrix(rng, 2, 7, 300.0),
+             RandomMatrix(rng, 2, 7, 30.0), A_f},
+            RandomVector(rng, 2, scale), true);
+      }
+    }
+    if (cfg.prior) {
+      std::vector<double*> blocks;
+      std::vector<Eigen::MatrixXd> A;
+      const int rows = 6 * cfg.frames + 9 + 6;
+      for (auto& p : pose) {
+        blocks.push_back(p.data());
+        A.push_back(RandomMatrix(rng, rows, 7, 10.0));
+      }
+      blocks.push_back(sb[0].data());
+      A.push_back(RandomMatrix(rng, rows, 9, 10.0));
+      if (cfg.unobserved_gyro_bias) A.back().rightCols(3).setZero();
+      blocks.push_back(ex.data());
+      A.push_back(RandomMatrix(rng, rows, 7, 10.0));
+      add(blocks, A, RandomVector(rng, rows, 1.0), false);
+    }
+  }
+
+  MarginalizationResult Run(bool exploit_structure) const {
+    MarginalizationOptions options;
+    options.exploit_structure = exploit_structure;
+    Marginalizer m(options);
+    for (const auto& [values, chart] : declared) m.AddParameterBlock(values, chart);
+    for (double* b : marginalized) m.MarginalizeBlock(b);
+    for (const Residual& r : residuals)
+      m.AddResidualBlock(r.cost, r.robust ? std::shared_ptr<const ceres::LossFunction>(
+                                                &huber, [](const void*) {})
+                                          : nullptr,
+                         r.blocks);
+    return m.Marginalize();
+  }
+};
+
+// Dense reference, written independently of Marginalizer: tangent Jacobians
+// assembled into one H (marginalized blocks first), the loss as a per-residual
+// weight (Huber has rho'' <= 0: weight rho'), and H_mm⁺ from an SVD with the
+// documented threshold.
+struct DenseReference {
+  Eigen::MatrixXd H_star;
+  Eigen::VectorXd b_star;
+  int marginalized_rank = 0;
+  int prior_rank = 0;
+};
+
+int ThresholdedRank(const Eigen::VectorXd& sigma_descending) {
+  const double floor = std::max(1e-8, 1e-12 * sigma_descending[0]);
+  return static_cast<int>((sigma_descending.array() > floor).count());
+}
+
+DenseReference ComputeReference(const WindowProblem& p) {
+  // Touched blocks only: marginalized, then kept, each in declaration order.
+  std::vector<double*> order;
+  for (int pass = 0; pass < 2; ++pass)
+    for (const auto& [values, chart] : p.declared) {
+      const bool m = std::find(p.marginalized.begin(), p.marginalized.end(), values) !=
+                     p.marginalized.end();
+      const bool touched = std::any_of(p.residuals.begin(), p.residuals.end(), [&](const auto& r) {
+        return std::find(r.blocks.begin(), r.blocks.end(), values) != r.blocks.end();
+      });
+      if (touched && m == (pass == 0)) order.push_back(values);
+    }
+  std::vector<int> offset;
+  std::vector<BlockChart> charts;
+  int n = 0, n_marg = 0;
+  for (double* b : order) {
+    const auto it = std::find_if(p.declared.begin(), p.declared.end(),
+                                 [&](const auto& d) { return d.first == b; });
+    offset.push_back(n);
+    charts.push_back(it->second);
+    n += it->second.TangentSize();
+    if (std::find(p.marginalized.begin(), p.marginalized.end(), b) != p.marginalized.end())
+      n_marg = n;
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  for (const auto& res : p.residuals) {
+    const int m = static_cast<int>(res.cost->z().size());
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(m, n);
+    Eigen::VectorXd r = -res.cost->z();
+    for (size_t i = 0; i < res.blocks.size(); ++i) {
+      const int k = static_cast<int>(std::find(order.begin(), order.end(), res.blocks[i]) -
+                                     order.begin());
+      const Eigen::MatrixXd& A = res.cost->A()[i];
+      r += A * Eigen::Map<const Eigen::VectorXd>(res.blocks[i], A.cols());
+      if (charts[k].kind == BlockChart::Kind::kPose) {
+        const double* x = res.blocks[i];
+        J.middleCols(offset[k], 3) = A.leftCols(3);
+        J.middleCols(offset[k] + 3, 3) =
+            A.rightCols(4) * RightPlusJacobian(Eigen::Quaterniond(x[6], x[3], x[4], x[5]));
+      } else {
+        J.middleCols(offset[k], A.cols()) = A;
+      }
+    }
+    double w = 1.0;
+    if (res.robust) {
+      double rho[3];
+      p.huber.Evaluate(r.squaredNorm(), rho);
+      w = rho[1];
+    }
+    H += w * J.transpose() * J;
+    b += w * J.transpose() * r;
+  }
+  const int n_keep = n - n_marg;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(H.topLeftCorner(n_marg, n_marg),
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
+  DenseReference ref;
+  ref.marginalized_rank = ThresholdedRank(svd.singularValues());
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(n_marg);
+  for (int i = 0; i < ref.marginalized_rank; ++i) inv[i] = 1.0 / svd.singularValues()[i];
+  const Eigen::MatrixXd H_mm_pinv = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+  const Eigen::MatrixXd H_km = H.bottomLeftCorner(n_keep, n_marg);
+  ref.H_star = H.bottomRightCorner(n_keep, n_keep) - H_km * H_mm_pinv * H_km.transpose();
+  ref.b_star = b.tail(n_keep) - H_km * H_mm_pinv * b.head(n_marg);
+  ref.prior_rank = ThresholdedRank(Eigen::JacobiSVD<Eigen::MatrixXd>(ref.H_star).singularValues());
+  return ref;
+}
+
+// Max relative differences of one result to the reference; fails the test on
+// a rank mismatch.
+struct Differences {
+  double H = 0, b = 0, prior_info = 0, prior_gradient = 0;
+  void Max(const Differences& o) {
+    H = std::max(H, o.H);
+    b = std::max(b, o.b);
+    prior_info = std::max(prior_info, o.prior_info);
+    prior_gradient = std::max(prior_gradient, o.prior_gradient);
+  }
+};
+
+Differences Compare(const MarginalizationResult& res, const DenseReference& ref) {
+  EXPECT_EQ(res.marginalized_rank, ref.marginalized_rank);
+  EXPECT_EQ(res.prior.Rank(), ref.prior_rank);
+  Differences d;
+  if (res.H.rows() != ref.H_star.rows()) {
+    ADD_FAILURE() << "kept dimension " << res.H.rows() << " vs " << ref.H_star.rows();
+    return d;
+  }
+  d.H = RelativeMaxError(res.H, ref.H_star);
+  d.b = RelativeMaxError(res.b, ref.b_star);
+  // J_prior is only defined up to a rotation of its rows: compare JᵀJ and Jᵀr.
+  d.prior_info = RelativeMaxError(res.prior.J.transpose() * res.prior.J, ref.H_star);
+  d.prior_gradient = RelativeMaxError(res.prior.J.transpose() * res.prior.r, ref.b_star);
+  return d;
+}
+
+// Runs both paths on `trials` random problems of `cfg`; checks them against
+// the reference to 1e-9 relative and that the fast path was (not) taken.
+Differences CheckBothPaths(const WindowConfig& cfg, int trials, unsigned seed,
+                           bool expect_block_elimination) {
+  std::mt19937 rng(seed);
+  Differences worst;
+  for (int trial = 0; trial < trials; ++trial) {
+    const WindowProblem p(cfg, rng);
+    const DenseReference ref = ComputeReference(p);
+    const MarginalizationResult fast = p.Run(true);
+    const MarginalizationResult dense = p.Run(false);
+    EXPECT_EQ(fast.block_elimination, expect_block_elimination) << "trial " << trial;
+    EXPECT_FALSE(dense.block_elimination);
+    for (const MarginalizationResult* res : {&fast, &dense}) {
+      const Differences d = Compare(*res, ref);
+      EXPECT_LT(d.H, 1e-9) << "trial " << trial;
+      EXPECT_LT(d.b, 1e-9) << "trial " << trial;
+      EXPECT_LT(d.prior_info, 1e-9) << "trial " << trial;
+      EXPECT_LT(d.prior_gradient, 1e-9) << "trial " << trial;
+      if (res == &fast) worst.Max(d);
+    }
+  }
+  std::printf("[ measured ] exploit_structure vs dense SVD reference, max relative: H* %.1e, b* %.1e, "
+              "J'J %.1e, J'r %.1e\n",
+              worst.H, worst.b, worst.prior_info, worst.prior_gradient);
+  return worst;
+}
+
+TEST(MarginalizationStructured, InverseDepthWindowMatchesDenseReference) {
+  CheckBothPaths(WindowConfig{}, 10, 41, /*expect_block_elimination=*/true);
+}
+
+TEST(MarginalizationStructured, ThreeDimensionalFeatureBlocksMatchDenseReference) {
+  WindowConfig cfg;
+  cfg.feature_dim = 3;  // independent blocks larger than 1: per-block Cholesky
+  CheckBothPaths(cfg, 5, 42, true);
+}
+
+TEST(MarginalizationStructured, OnlyIndependentBlocksMarginalized) {
+  // The feature blocks alone: H_mm is block diagonal, no dense remainder.
+  std::mt19937 rng(43);
+  for (int trial = 0; trial < 3; ++trial) {
+    WindowProblem p(WindowConfig{}, rng);
+    p.marginalized.erase(p.marginalized.begin(), p.marginalized.begin() + 2);
+    p.residuals.erase(p.residuals.begin());  // the IMU residual touches no feature
+    p.residuals.pop_back();                  // nor does the prior
+    const DenseReference ref = ComputeReference(p);
+    const MarginalizationResult fast = p.Run(true);
+    EXPECT_TRUE(fast.block_elimination);
+    const Differences d = Compare(fast, ref);
+    EXPECT_LT(std::max({d.H, d.b, d.prior_info, d.prior_gradient}), 1e-9);
+  }
+}
+
+TEST(MarginalizationStructured, UninformedInverseDepthIsDroppedExactly) {
+  WindowConfig cfg;
+  cfg.uninformed_feature = 3;  // D_3 = 0: rank of H_mm is one short
+  CheckBothPaths(cfg, 5, 44, true);
+  std::mt19937 rng(45);
+  const WindowProblem p(cfg, rng);
+  const MarginalizationResult res = p.Run(true);
+  EXPECT_EQ(res.marginalized_rank, res.marginalized_dim - 1);
+}
+
+TEST(MarginalizationStructured, TranslationGaugeLeavesRankDeficientPrior) {
+  WindowConfig cfg;
+  cfg.prior = false;
+  cfg.translation_gauge = true;  // common translation of all poses is unobservable
+  CheckBothPaths(cfg, 5, 46, true);
+  std::mt19937 rng(47);
+  const WindowProblem p(cfg, rng);
+  const MarginalizationResult res = p.Run(true);
+  EXPECT_LE(res.prior.Rank(), res.H.rows() - 3);
+  // Moving every kept pose by the same translation changes nothing.
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(res.H.rows());
+    for (size_t i = 0, off = 0; i < res.prior.blocks.size(); ++i) {
+      const bool is_pose = std::any_of(p.pose.begin(), p.pose.end(), [&](const auto& x) {
+        return x.data() == res.prior.blocks[i];
+      });
+      if (is_pose) g[off + axis] = 1.0;
+      off += res.prior.charts[i].TangentSize();
+    }
+    EXPECT_LT((res.prior.J * g).norm(), 1e-9 * res.prior.J.norm()) << "axis " << axis;
+    EXPECT_LT((res.H * g).norm(), 1e-9 * res.H.norm()) << "axis " << axis;
+  }
+}
+
+TEST(MarginalizationStructured, NearSingularHmmFallsBackToDensePath) {
+  WindowConfig weak;
+  weak.weak_feature = 2;  // an eigenvalue of H_mm below the floor, but not zero
+  CheckBothPaths(weak, 5, 48, /*expect_block_elimination=*/false);
+  WindowConfig bias;
+  bias.unobserved_gyro_bias = true;  // three zero eigenvalues in the dense remainder
+  CheckBothPaths(bias, 5, 49, false);
+  std::mt19937 rng(50);
+  const WindowProblem p(bias, rng);
+  EXPECT_EQ(p.Run(true).marginalized_rank, p.Run(true).marginalized_dim - 3);
 }
 
 // ---------------------------------------------------------------- robust losses

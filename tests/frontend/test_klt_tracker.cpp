@@ -386,6 +386,10 @@ TEST(KltTracker, DiftComposesTheTrackingImageAndFindsCornersOnFlatTexture) {
 
   o.dift.enabled = true;
   o.equalize = false;
+  // The injected depth carries 0.114 of the grey scale, so this smooth texture's corners lie
+  // below the default noise floor (which is meant for camera noise; a noise-free flat image has
+  // none): this test is about the composition's wiring, so the floor is off.
+  o.corner_min_eigenvalue = 0.0;
   KltTracker dift(o, TestCamera());
   const cv::Mat d0 = depth_at({50, 50});
   const auto f0 = ById(dift.TrackFrame(0, flat, d0));
@@ -488,9 +492,50 @@ TEST(KltTracker, BadInputThrowsClearErrorsAndLeavesStateIntact) {
   bad.max_features = 0;
   ExpectInvalid([&] { KltTracker t(bad, TestCamera()); }, "'max_features'");
   bad = KltTrackerOptions{};
+  bad.corner_min_eigenvalue = -1;
+  ExpectInvalid([&] { KltTracker t(bad, TestCamera()); }, "'corner_min_eigenvalue'");
+  bad.corner_min_eigenvalue = NAN;
+  ExpectInvalid([&] { KltTracker t(bad, TestCamera()); }, "'corner_min_eigenvalue'");
+  bad = KltTrackerOptions{};
   bad.ransac.threshold_px = -1;
   ExpectInvalid([&] { KltTracker t(bad, TestCamera()); }, "'threshold_px'");
   ExpectInvalid([&] { KltTracker t(KltTrackerOptions{}, nullptr); }, "camera is null");
+}
+
+TEST(KltTracker, CornerFloorKeepsClaheFromTurningNoiseIntoFeatures) {
+  // A blank wall with read noise (sigma 2 grey levels) and one textured poster. CLAHE stretches
+  // the wall's noise to full contrast, and the relative quality level alone then takes it for
+  // corners; the floor, measured on the unequalized image, does not.
+  cv::Mat wall(kH, kW, CV_8UC1);
+  cv::RNG rng(5);
+  cv::Mat f(kH, kW, CV_32FC1);
+  rng.fill(f, cv::RNG::NORMAL, 128.0, 2.0);
+  f.convertTo(wall, CV_8UC1);
+  const cv::Rect poster(300, 180, 150, 120);
+  cv::Mat patch = MakeTexture(poster.size(), 13) / 2 + 64;
+  patch.copyTo(wall(poster));
+
+  KltTrackerOptions vins;
+  vins.corner_min_eigenvalue = 0.0;
+  KltTracker no_floor(vins, TestCamera());
+  KltTracker with_floor(KltTrackerOptions{}, TestCamera());
+  ASSERT_GT(KltTrackerOptions{}.corner_min_eigenvalue, 0.0);
+  auto off_poster = [&](const FeatureFrame& fr) {
+    int n = 0;
+    for (const auto& x : fr.features) {
+      n += !poster.contains(cv::Point(cvRound(x.pixel.x()), cvRound(x.pixel.y())));
+    }
+    return n;
+  };
+  const FeatureFrame& a = no_floor.TrackFrame(0, wall);
+  const int a_total = static_cast<int>(a.features.size()), a_off = off_poster(a);
+  const FeatureFrame& b = with_floor.TrackFrame(0, wall);
+  const int b_total = static_cast<int>(b.features.size()), b_off = off_poster(b);
+  std::cout << "[measured] noisy wall + poster, CLAHE on: " << a_total << " features (" << a_off
+            << " on the bare wall) without the floor, " << b_total << " (" << b_off << ") with it\n";
+  EXPECT_GT(a_off, 50);
+  EXPECT_EQ(b_off, 0);
+  EXPECT_GE(b_total, 8);  // the poster still gives its corners (about 4 x 5 cells of 30 px)
 }
 
 TEST(KltTracker, ColourInputAndBackwardCheck) {

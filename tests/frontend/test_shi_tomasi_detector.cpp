@@ -2,6 +2,9 @@
 // re-implements: the same corners, strongest first, with and without a mask.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -77,6 +80,80 @@ TEST(ShiTomasiDetector, FlatImageOrFullMaskGivesNothing) {
   EXPECT_TRUE(out.empty());
   detector.Detect(Texture(cv::Size(100, 100), 3), cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)), 50, &out);
   EXPECT_TRUE(out.empty());
+}
+
+// Grey 128 plus Gaussian read noise of sigma grey levels: a blank wall.
+cv::Mat Noise(cv::Size size, double sigma, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat f(size, CV_32FC1), out;
+  rng.fill(f, cv::RNG::NORMAL, 128.0, sigma);
+  f.convertTo(out, CV_8UC1);
+  return out;
+}
+
+TEST(ShiTomasiDetector, AbsoluteFloorRejectsPureNoiseButKeepsTexture) {
+  // The tracker's default floor (KltTrackerOptions::corner_min_eigenvalue).
+  const double floor = 4.0;
+  ShiTomasiDetector relative(ShiTomasiOptions{0.01, 30.0, 3, 0.0});
+  ShiTomasiDetector floored(ShiTomasiOptions{0.01, 30.0, 3, floor});
+  std::vector<cv::Point2f> rel, abs;
+  for (int seed = 1; seed <= 3; ++seed) {
+    // Noise of sigma 2 grey levels (the simulator's default, and typical of a global-shutter
+    // camera): the relative threshold fills the image with "corners", the floor finds none.
+    const cv::Mat noise = Noise(cv::Size(752, 480), 2.0, seed);
+    relative.Detect(noise, cv::Mat(), 150, &rel);
+    floored.Detect(noise, cv::Mat(), 150, &abs);
+    EXPECT_EQ(rel.size(), 150u) << "seed " << seed;
+    EXPECT_EQ(abs.size(), 0u) << "seed " << seed;
+
+    // The same noise on a texture: the floor keeps (nearly) the same corners.
+    cv::Mat textured;
+    cv::addWeighted(Texture(cv::Size(752, 480), seed), 1.0, noise, 1.0, -128.0, textured);
+    relative.Detect(textured, cv::Mat(), 150, &rel);
+    floored.Detect(textured, cv::Mat(), 150, &abs);
+    EXPECT_GE(rel.size(), 100u);
+    EXPECT_GE(abs.size(), 0.95 * rel.size()) << "seed " << seed;
+    EXPECT_GE(Overlap(abs, rel), 0.9) << "seed " << seed;
+  }
+}
+
+TEST(ShiTomasiDetector, FloorIsInGreyLevelsPerPixelOfTheFloorImage) {
+  // A bright square on black: its corners have a strong response; lowering the contrast by 16x
+  // lowers the eigenvalue by 256x, and the floor, in grey levels, sees that.
+  cv::Mat strong(100, 100, CV_8UC1, cv::Scalar(0));
+  strong(cv::Rect(30, 30, 40, 40)).setTo(160);
+  const cv::Mat weak = strong / 16;  // 10 grey levels of contrast
+  std::vector<cv::Point2f> out;
+  ShiTomasiDetector low(ShiTomasiOptions{0.01, 10.0, 3, 1.0});
+  ShiTomasiDetector high(ShiTomasiOptions{0.01, 10.0, 3, 1000.0});
+  low.Detect(weak, cv::Mat(), 10, &out);
+  EXPECT_EQ(out.size(), 4u);
+  high.Detect(weak, cv::Mat(), 10, &out);
+  EXPECT_EQ(out.size(), 0u);
+  high.Detect(strong, cv::Mat(), 10, &out);
+  EXPECT_EQ(out.size(), 4u);
+  // Ranked on one image, floored on another: the weak image's corners pass a floor measured on
+  // the strong one, and not the other way round.
+  high.Detect(weak, strong, cv::Mat(), 10, &out);
+  EXPECT_EQ(out.size(), 4u);
+  high.Detect(strong, weak, cv::Mat(), 10, &out);
+  EXPECT_EQ(out.size(), 0u);
+}
+
+TEST(ShiTomasiDetector, BadOptionsNameTheField) {
+  auto expect_throw = [](ShiTomasiOptions o, const std::string& field) {
+    try {
+      ShiTomasiDetector d(o);
+      ADD_FAILURE() << "no throw for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + field + "'"), std::string::npos) << e.what();
+    }
+  };
+  expect_throw(ShiTomasiOptions{0.01, 30.0, 4, 0.0}, "block_size");
+  expect_throw(ShiTomasiOptions{0.0, 30.0, 3, 0.0}, "quality");
+  expect_throw(ShiTomasiOptions{0.01, -1.0, 3, 0.0}, "min_distance_px");
+  expect_throw(ShiTomasiOptions{0.01, 30.0, 3, -1.0}, "min_eigenvalue");
+  expect_throw(ShiTomasiOptions{0.01, 30.0, 3, NAN}, "min_eigenvalue");
 }
 
 }  // namespace

@@ -18,6 +18,19 @@ struct KltTrackerOptions {
   double min_distance_px = 30.0;  // VINS-Mono min_dist: between any two features after each frame
   double corner_quality = 0.01;   // relative to the best corner's min eigenvalue
   int corner_block_size = 3;      // px
+  // Absolute floor on the Shi-Tomasi response, measured on the unequalized image (grey, or the
+  // DIFT composition), so that it means the same with or without CLAHE: a new corner's
+  // structure tensor, averaged over the block, must have a smaller eigenvalue of at least this,
+  // in (grey levels / px)^2 (see ShiTomasiOptions::min_eigenvalue). corner_quality is relative
+  // to the strongest corner, so on a blank wall it passes sensor noise, which CLAHE amplifies
+  // into corners that die within a frame or two. Default 4: read noise of sigma 2 grey levels
+  // alone peaks at ~3 over a whole 752x480 image (sigma 3: ~7); on the simulator suite it lifted
+  // blank-wall track length from 3.7 to 18 frames and left rich_handheld unchanged
+  // (docs/frontend.md). Raise it for noisier cameras. 0 disables the floor (VINS-Mono).
+  double corner_min_eigenvalue = 4.0;
+  // Detect new corners on the CLAHE image (true, VINS-Mono) or on the unequalized image (false;
+  // LK still tracks on the CLAHE image). Without equalize both are the same image.
+  bool detect_on_equalized = true;
 
   // Tracking (pyramidal Lucas-Kanade, cv::calcOpticalFlowPyrLK).
   int lk_window_px = 21;       // square window side, odd

@@ -1,0 +1,46 @@
+// A sequence as the VIO programs consume it, from any reader (EuRoC, TartanAir/TartanGround,
+// M3ED) or the simulator, expressed in the estimator's frames.
+//
+// The estimator's body frame is the IMU frame i (as in VINS-Mono), so the IMU samples are used
+// as measured: no lever-arm or rotation correction of accelerations is needed. Datasets whose
+// body frame b is not the IMU (TartanGround: b = camera) state T_b_i; the camera extrinsic
+// becomes T_i_c = T_b_i^-1 T_b_c, and estimated poses go back to the body frame with
+// T_w_b = T_w_i T_i_b before they are written, so they compare with the ground truth directly.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "mdevio/datasets/sequence.h"
+#include "mdevio/factors/imu_preintegration.h"
+
+namespace mdevio::vio {
+
+struct VioInput {
+  std::string name;
+  datasets::CameraCalibration camera;  // camera.T_b_c holds T_i_c: the camera in the IMU frame
+  datasets::ImuCalibration imu;        // noise densities as the sequence states them
+  Eigen::Isometry3d T_i_b = Eigen::Isometry3d::Identity();  // the body in the IMU frame
+  std::vector<ImuSample> imu_samples;  // IMU frame, strictly increasing times
+  std::vector<int64_t> frame_t_ns;     // image stamps, strictly increasing
+  std::vector<datasets::GroundTruthRecord> ground_truth;  // body frame; may be empty
+  std::function<cv::Mat(size_t)> image;                   // grey or colour image of frame k
+  std::shared_ptr<const void> owner;                      // keeps the image source alive
+};
+
+// From a reader's Sequence (taken over). Throws std::runtime_error naming the sequence and the
+// field when there are no frames, no IMU samples, non-finite samples, or a T_b_i that is not a
+// rigid transform.
+VioInput InputFromSequence(datasets::Sequence sequence);
+
+// A simulator suite preset rendered on the fly (mdevio::sim::MakeSuiteScenario).
+VioInput InputFromSimulator(const std::string& preset, uint64_t seed, double duration_s,
+                            const std::string& shared_data_dir);
+
+}  // namespace mdevio::vio

@@ -1,0 +1,2 @@
+mdevio_add_test(test_vio_config mdevio::vio_app)
+mdevio_add_test(test_vio_input mdevio::vio_app)
