@@ -316,11 +316,14 @@ void SlidingWindowEstimator::AlignToBridge(std::map<int64_t, Eigen::Vector3d>* p
   // them from the oldest window frame, whose bridge state is the least drifted.
   const Frame& f0 = *window_.front();
   const ImuState s0 = StateOf(f0);
-  const Eigen::Matrix3d R = f0.bridged->q_w_b.toRotationMatrix() * s0.q_w_b.toRotationMatrix().transpose();
-  const double yaw = std::atan2(R(1, 0) - R(0, 1), R(0, 0) + R(1, 1));
+  const Eigen::Matrix3d R =
+      f0.bridged->q_w_b.toRotationMatrix() * s0.q_w_b.toRotationMatrix().transpose();
+  const double yaw = std::atan2(R(1, 0) - R(0, 1), R(0, 0) + R(1, 1));  // closest z rotation
   const Eigen::Quaterniond q_yaw(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   const Eigen::Vector3d p_new0 = s0.p_w_b, p_old0 = f0.bridged->p_w_b;
-  auto move = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return q_yaw * (p - p_new0) + p_old0; };
+  auto move = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return q_yaw * (p - p_new0) + p_old0;
+  };
   for (auto& f : window_) {
     ImuState s = StateOf(*f);
     s.p_w_b = move(s.p_w_b);

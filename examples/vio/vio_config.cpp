@@ -207,7 +207,8 @@ VioConfig LoadVioConfig(const std::string& file) {
     c.camera = cam;
   }
   if (std::abs(e.td_s) >= e.max_abs_td_s)
-    ConfigError(file, "td", "must be within +-max_abs_td (" + std::to_string(e.max_abs_td_s) + " s)");
+    ConfigError(file, "td",
+                "must be within +-max_abs_td (" + std::to_string(e.max_abs_td_s) + " s)");
   if (c.R_i_c.has_value() != c.p_i_c.has_value())
     throw std::runtime_error(file + ": give extrinsicRotation and extrinsicTranslation together");
   try {
