@@ -15,7 +15,7 @@ projection_parameters:
   cx: 3.630e+02
   cy: 2.481e+02
 
-# Camera in body (T_b_c = T_BS of cam0), row-major.
+# Camera in the IMU frame (EuRoC: body = IMU, so this is T_BS of cam0), row-major.
 extrinsicRotation:
   rows: 3
   cols: 3

@@ -28,7 +28,7 @@ TEST(VisualInertialInitializerSimulator, RichHandheldWindows) {
   const sim::PinholeCamera& cam = scenario.camera;
 
   std::vector<ImuSample> imu;
-  for (const sim::ImuSample& s : seq.imu_samples()) {
+  for (const sim::SimulatedImuSample& s : seq.imu_samples()) {
     ImuSample m;
     m.t_ns = seq.ToNs(s.t_s);
     m.acc = s.acc;

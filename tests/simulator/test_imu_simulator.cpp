@@ -26,7 +26,7 @@ struct DeadReckoningError {
 DeadReckoningError DeadReckon(const Trajectory& traj, double t0, double seconds) {
   ImuOptions o;
   o.add_noise = false;
-  const std::vector<ImuSample> imu = SimulateImu(traj, o);
+  const std::vector<SimulatedImuSample> imu = SimulateImu(traj, o);
   const size_t k0 = static_cast<size_t>(std::llround(t0 * o.rate_hz));
   const size_t k1 = k0 + static_cast<size_t>(std::llround(seconds * o.rate_hz));
   EXPECT_LT(k1, imu.size());
@@ -100,7 +100,7 @@ TEST(ImuSimulator, NoiseIsDiscretizedFromContinuousDensities) {
   ImuOptions o;
   o.seed = 3;
   const Static traj;
-  const std::vector<ImuSample> imu = SimulateImu(traj, o);
+  const std::vector<SimulatedImuSample> imu = SimulateImu(traj, o);
   ASSERT_EQ(imu.size(), 40001u);
   const double dt = 1.0 / o.rate_hz;
   const Vector3d f_b = traj.Evaluate(0).q_w_b.inverse() * Vector3d(0, 0, 9.81);
@@ -127,7 +127,7 @@ TEST(ImuSimulator, NoiseFreeStaticSpecificForceIsGravityReaction) {
   ImuOptions o;
   o.add_noise = false;
   const Static traj;
-  const std::vector<ImuSample> imu = SimulateImu(traj, o);
+  const std::vector<SimulatedImuSample> imu = SimulateImu(traj, o);
   const Vector3d up_b = traj.Evaluate(0).q_w_b.inverse() * Vector3d::UnitZ();
   EXPECT_LT((imu[100].acc - o.ba0 - 9.81 * up_b).norm(), 1e-12);
   EXPECT_LT((imu[100].gyr - o.bg0).norm(), 1e-15);

@@ -6,7 +6,7 @@
 
 namespace mdevio::sim {
 
-std::vector<ImuSample> SimulateImu(const Trajectory& trajectory, const ImuOptions& o) {
+std::vector<SimulatedImuSample> SimulateImu(const Trajectory& trajectory, const ImuOptions& o) {
   if (!(o.rate_hz > 0)) throw std::invalid_argument("SimulateImu: rate_hz must be positive");
   if (o.acc_n < 0 || o.gyr_n < 0 || o.acc_w < 0 || o.gyr_w < 0) {
     throw std::invalid_argument("SimulateImu: noise densities must be non-negative");
@@ -18,11 +18,11 @@ std::vector<ImuSample> SimulateImu(const Trajectory& trajectory, const ImuOption
   auto gauss3 = [&] { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
   const double sa = o.acc_n / std::sqrt(dt), sg = o.gyr_n / std::sqrt(dt);
   const double swa = o.acc_w * std::sqrt(dt), swg = o.gyr_w * std::sqrt(dt);
-  std::vector<ImuSample> out;
+  std::vector<SimulatedImuSample> out;
   out.reserve(static_cast<size_t>(n));
   Eigen::Vector3d ba = o.ba0, bg = o.bg0;
   for (long k = 0; k < n; ++k) {
-    ImuSample s;
+    SimulatedImuSample s;
     s.t_s = static_cast<double>(k) * dt;
     s.truth = trajectory.Evaluate(s.t_s);
     s.ba = ba;

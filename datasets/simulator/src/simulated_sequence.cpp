@@ -80,7 +80,7 @@ int64_t SimulatedSequence::ToNs(double t_s) const { return scenario_.start_ns + 
 std::vector<datasets::ImuRecord> SimulatedSequence::imu_records() const {
   std::vector<datasets::ImuRecord> out;
   out.reserve(imu_.size());
-  for (const ImuSample& s : imu_) {
+  for (const SimulatedImuSample& s : imu_) {
     datasets::ImuRecord r;
     r.t_ns = ToNs(s.t_s);
     r.acc = s.acc;
@@ -93,7 +93,7 @@ std::vector<datasets::ImuRecord> SimulatedSequence::imu_records() const {
 std::vector<datasets::GroundTruthRecord> SimulatedSequence::ground_truth() const {
   std::vector<datasets::GroundTruthRecord> out;
   out.reserve(imu_.size());
-  for (const ImuSample& s : imu_) {
+  for (const SimulatedImuSample& s : imu_) {
     datasets::GroundTruthRecord g;
     g.t_ns = ToNs(s.t_s);
     g.p_w_b = s.truth.p_w_b;

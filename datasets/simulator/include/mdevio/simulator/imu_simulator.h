@@ -28,7 +28,9 @@ struct ImuOptions {
   uint64_t seed = 1;
 };
 
-struct ImuSample {
+// One simulated sample with the truth behind it (the estimator's mdevio::ImuSample holds only
+// the measurement, in int64 ns).
+struct SimulatedImuSample {
   double t_s = 0;
   Eigen::Vector3d acc = Eigen::Vector3d::Zero();
   Eigen::Vector3d gyr = Eigen::Vector3d::Zero();
@@ -38,6 +40,6 @@ struct ImuSample {
 };
 
 // Samples at t = k / rate_hz for k = 0 .. floor(duration * rate_hz).
-std::vector<ImuSample> SimulateImu(const Trajectory& trajectory, const ImuOptions& options);
+std::vector<SimulatedImuSample> SimulateImu(const Trajectory& trajectory, const ImuOptions& options);
 
 }  // namespace mdevio::sim

@@ -51,7 +51,7 @@ class SimulatedSequence {
   datasets::CameraCalibration camera_calibration() const;
   datasets::ImuCalibration imu_calibration() const;
 
-  const std::vector<ImuSample>& imu_samples() const { return imu_; }
+  const std::vector<SimulatedImuSample>& imu_samples() const { return imu_; }
   std::vector<datasets::ImuRecord> imu_records() const;
   std::vector<datasets::GroundTruthRecord> ground_truth() const;  // one per IMU sample
 
@@ -70,7 +70,7 @@ class SimulatedSequence {
  private:
   Scenario scenario_;
   Renderer renderer_;
-  std::vector<ImuSample> imu_;
+  std::vector<SimulatedImuSample> imu_;
   size_t num_frames_ = 0;
   size_t frame_stride_ = 1;  // IMU samples per frame
   size_t first_frame_sample_ = 0;
