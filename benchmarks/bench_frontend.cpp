@@ -2,6 +2,8 @@
 // runs it (CLAHE on), without CLAHE, with DIFT, and the DIFT composition alone. The image
 // sequence is a smooth texture moving on a closed loop, so tracking never restarts and every
 // iteration is a steady-state frame. OpenCV is held to one thread: the per-core figure.
+// BM_TrackFrame_LowTexture: a mostly blank wall with sensor noise (see GetLowTextureSequence),
+// where the tracker stays below max_features and the absolute corner floor does the work.
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -60,6 +62,40 @@ const Sequence& GetSequence() {
   return seq;
 }
 
+// Low texture (what lowtex_corridor / blank_walls stress): a blank wall with a slow shading
+// ramp and four small posters, on the same 60-frame circle, with fresh sensor noise (sigma 2
+// grey levels) every frame. The tracker never reaches max_features here, so the detector runs
+// over the whole image every frame and the absolute corner floor rejects thousands of noise
+// maxima.
+const std::vector<cv::Mat>& GetLowTextureSequence() {
+  static const std::vector<cv::Mat> seq = [] {
+    const cv::Size big(kW + 100, kH + 100);
+    cv::Mat wall(big, CV_32FC1);
+    for (int y = 0; y < big.height; ++y) {
+      for (int x = 0; x < big.width; ++x) wall.at<float>(y, x) = 110.0f + 30.0f * x / big.width + 10.0f * y / big.height;
+    }
+    const cv::Mat tex = Texture(big, 3);
+    for (const cv::Rect r : {cv::Rect(120, 100, 90, 120), cv::Rect(500, 80, 110, 80), cv::Rect(300, 350, 80, 80),
+                             cv::Rect(650, 400, 70, 100)}) {
+      tex(r).convertTo(wall(r), CV_32FC1);
+    }
+    std::vector<cv::Mat> s;
+    cv::RNG rng(4);
+    for (int k = 0; k < kFrames; ++k) {
+      const double a = 2.0 * M_PI * k / kFrames;
+      const cv::Matx23d M(1, 0, 50 + 20 * std::cos(a), 0, 1, 50 + 20 * std::sin(a));
+      cv::Mat img, noise(kH, kW, CV_32FC1), out;
+      cv::warpAffine(wall, img, M, cv::Size(kW, kH), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, 2.0);
+      img += noise;
+      img.convertTo(out, CV_8UC1);
+      s.push_back(out);
+    }
+    return s;
+  }();
+  return seq;
+}
+
 std::shared_ptr<const mdevio::CameraModel> EurocCamera() {
   mdevio::CameraConfig c;
   c.model = "radtan";
@@ -73,9 +109,12 @@ std::shared_ptr<const mdevio::CameraModel> EurocCamera() {
   return mdevio::CreateCameraModel(c);
 }
 
-void RunTracker(benchmark::State& state, mdevio::KltTrackerOptions options, bool with_depth) {
+void RunTracker(benchmark::State& state, mdevio::KltTrackerOptions options, bool with_depth,
+                bool low_texture = false) {
   cv::setNumThreads(1);
-  const Sequence& seq = GetSequence();
+  Sequence low;
+  if (low_texture) low.images = GetLowTextureSequence();
+  const Sequence& seq = low_texture ? low : GetSequence();
   mdevio::KltTracker tracker(options, EurocCamera());
   std::int64_t t_ns = 0, k = 0;
   double features = 0.0, tracked = 0.0;
@@ -116,6 +155,9 @@ void RunTracker(benchmark::State& state, mdevio::KltTrackerOptions options, bool
 void BM_TrackFrame_Baseline(benchmark::State& state) {
   RunTracker(state, mdevio::KltTrackerOptions{}, false);
 }
+void BM_TrackFrame_LowTexture(benchmark::State& state) {
+  RunTracker(state, mdevio::KltTrackerOptions{}, false, true);
+}
 void BM_TrackFrame_BaselineNoClahe(benchmark::State& state) {
   mdevio::KltTrackerOptions o;
   o.equalize = false;
@@ -153,6 +195,7 @@ void BM_DiftCompose(benchmark::State& state) {
 }
 
 BENCHMARK(BM_TrackFrame_Baseline)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrame_LowTexture)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame_BaselineNoClahe)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame_BaselineDepthSampling)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame_InverseDift)->Unit(benchmark::kMillisecond);

@@ -96,6 +96,52 @@ namespace {
 // the same reflect-101 borders, and the same value (the tensor's entries are integers below
 // 2^24, so float sums are exact in any order).
 float PointResponse(const cv::Mat& image, int x, int y, int h) {
+  if (x - h - 1 >= 0 && y - h - 1 >= 0 && x + h + 1 < image.cols && y + h + 1 < image.rows) {
+    // Interior: no border, so read rows directly. Same gradients (small integers, exact) summed
+    // in the same order as the general path below, so the same float. This is the hot path on
+    // low texture, where every one of thousands of noise maxima is checked (callgrind: the
+    // general path with its cv::borderInterpolate calls was over half of the tracker's
+    // instructions on lowtex_corridor).
+    if (h == 1) {
+      // 3x3 block: |entries| <= 9 * 1020^2 < 2^24, so the float sums below are exact and equal
+      // these integer sums.
+      int ia = 0, ib = 0, ic = 0;
+      for (int j = -1; j <= 1; ++j) {
+        const unsigned char* r0 = image.ptr<unsigned char>(y + j - 1) + x;
+        const unsigned char* r1 = image.ptr<unsigned char>(y + j) + x;
+        const unsigned char* r2 = image.ptr<unsigned char>(y + j + 1) + x;
+        for (int i = -1; i <= 1; ++i) {
+          const int gx = (r0[i + 1] - r0[i - 1]) + 2 * (r1[i + 1] - r1[i - 1]) + (r2[i + 1] - r2[i - 1]);
+          const int gy = (r2[i - 1] - r0[i - 1]) + 2 * (r2[i] - r0[i]) + (r2[i + 1] - r0[i + 1]);
+          ia += gx * gx;
+          ib += gx * gy;
+          ic += gy * gy;
+        }
+      }
+      const float a = static_cast<float>(ia), b = static_cast<float>(ib), c = static_cast<float>(ic);
+      const float d = 0.5f * (a - c);
+      return 0.5f * (a + c) - std::sqrt(d * d + b * b);
+    }
+    float a = 0.0f, b = 0.0f, c = 0.0f;
+    for (int j = -h; j <= h; ++j) {
+      const unsigned char* r0 = image.ptr<unsigned char>(y + j - 1) + x;
+      const unsigned char* r1 = image.ptr<unsigned char>(y + j) + x;
+      const unsigned char* r2 = image.ptr<unsigned char>(y + j + 1) + x;
+      for (int i = -h; i <= h; ++i) {
+        const float gx = (static_cast<float>(r0[i + 1]) - static_cast<float>(r0[i - 1])) +
+                         2.0f * (static_cast<float>(r1[i + 1]) - static_cast<float>(r1[i - 1])) +
+                         (static_cast<float>(r2[i + 1]) - static_cast<float>(r2[i - 1]));
+        const float gy = (static_cast<float>(r2[i - 1]) - static_cast<float>(r0[i - 1])) +
+                         2.0f * (static_cast<float>(r2[i]) - static_cast<float>(r0[i])) +
+                         (static_cast<float>(r2[i + 1]) - static_cast<float>(r0[i + 1]));
+        a += gx * gx;
+        b += gx * gy;
+        c += gy * gy;
+      }
+    }
+    const float d = 0.5f * (a - c);
+    return 0.5f * (a + c) - std::sqrt(d * d + b * b);
+  }
   auto at = [&image](int u, int v) {
     u = cv::borderInterpolate(u, image.cols, cv::BORDER_REFLECT_101);
     v = cv::borderInterpolate(v, image.rows, cv::BORDER_REFLECT_101);
@@ -202,10 +248,27 @@ void ShiTomasiDetector::Select(const cv::Mat& eig, const cv::Mat* floor_image, c
   };
   std::make_heap(candidates_.begin(), candidates_.end(), weaker);
   auto heap_end = candidates_.end();
-  // The floor on another image is checked only for candidates about to be taken: a few per frame.
+  // The floor on another image is checked only for candidates about to be taken: a few per frame
+  // on texture. On low texture the floor rejects most candidates (thousands of noise maxima per
+  // frame), so once it has rejected kPrefilterAfter of them, the rest of the heap is filtered in
+  // one pass and re-heaped: the same corners in the same order (a rejected candidate changes
+  // nothing for the others), without the heap pops and grid checks of the rejected ones.
+  const auto floor_at = [&](const Candidate& c) {
+    return PointResponse(*floor_image, c.index % cols, c.index / cols, options_.block_size / 2);
+  };
+  constexpr int kPrefilterAfter = 256;
+  int rejected = 0;
+  bool filtered = false;
   const auto below_floor = [&](const Candidate& c) {
-    return floor_image != nullptr &&
-           !(PointResponse(*floor_image, c.index % cols, c.index / cols, options_.block_size / 2) >= floor_raw);
+    if (floor_image == nullptr || filtered) return false;
+    if (floor_at(c) >= floor_raw) return false;
+    if (++rejected == kPrefilterAfter) {
+      heap_end = std::remove_if(candidates_.begin(), heap_end,
+                                [&](const Candidate& q) { return !(floor_at(q) >= floor_raw); });
+      std::make_heap(candidates_.begin(), heap_end, weaker);
+      filtered = true;
+    }
+    return true;
   };
   auto next = [&]() -> const Candidate& {
     std::pop_heap(candidates_.begin(), heap_end, weaker);

@@ -140,6 +140,37 @@ TEST(ShiTomasiDetector, FloorIsInGreyLevelsPerPixelOfTheFloorImage) {
   EXPECT_EQ(out.size(), 0u);
 }
 
+TEST(ShiTomasiDetector, FloorOnAnotherImageIsTheFullResponseAtThePoint) {
+  // Detect(image, floor_image, ...) evaluates the floor image's response only at the candidates
+  // it is about to take (with a fast path away from the border); with floor_image == image it
+  // must give exactly what the one-image Detect gives from the full response image, near the
+  // border and inside, for every block size, with and without min distance.
+  for (int block : {3, 5}) {
+    for (double min_d : {0.0, 7.0}) {
+      for (int seed = 1; seed <= 3; ++seed) {
+        cv::Mat image;
+        // Weak texture plus noise: the floor takes some candidates and rejects others.
+        cv::addWeighted(Texture(cv::Size(160, 120), seed), 0.08, Noise(cv::Size(160, 120), 2.0, seed), 1.0,
+                        -10.0, image);
+        cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(255));
+        mask(cv::Rect(40, 30, 30, 20)).setTo(0);
+        ShiTomasiDetector d(ShiTomasiOptions{0.01, min_d, block, 2.0});
+        ShiTomasiDetector no_floor(ShiTomasiOptions{0.01, min_d, block, 0.0});
+        std::vector<cv::Point2f> one, two, all;
+        for (const cv::Mat& m : {cv::Mat(), mask}) {
+          d.Detect(image, m, 5000, &one);
+          d.Detect(image, image, m, 5000, &two);
+          no_floor.Detect(image, m, 5000, &all);
+          EXPECT_GT(all.size(), one.size() + 10) << "the floor should reject some candidates";
+          ASSERT_GT(one.size(), 10u) << "block " << block << " seed " << seed;
+          ASSERT_EQ(one.size(), two.size()) << "block " << block << " min_d " << min_d << " seed " << seed;
+          for (std::size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << i;
+        }
+      }
+    }
+  }
+}
+
 TEST(ShiTomasiDetector, BadOptionsNameTheField) {
   auto expect_throw = [](ShiTomasiOptions o, const std::string& field) {
     try {
