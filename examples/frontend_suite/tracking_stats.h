@@ -27,6 +27,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "camera_from_calibration.h"
 #include "mdevio/frontend/camera_model.h"
 #include "mdevio/frontend/klt_tracker.h"
 #include "mdevio/simulator/simulated_sequence.h"
@@ -81,20 +82,6 @@ inline double GroundTruthDepthAt(const cv::Mat& depth_m, const Eigen::Vector2d& 
   if (!(lo > 0.0f) || hi > 1.02f * lo) return NAN;
   const double fu = p.x() - u0, fv = p.y() - v0;
   return (1 - fv) * ((1 - fu) * a + fu * b) + fv * ((1 - fu) * c + fu * d);
-}
-
-inline CameraConfig ToCameraConfig(const datasets::CameraCalibration& cal, const std::string& source) {
-  CameraConfig cc;
-  cc.model = cal.distortion_model == "none" ? "pinhole" : cal.distortion_model;
-  cc.width = cal.width;
-  cc.height = cal.height;
-  cc.fx = cal.fx;
-  cc.fy = cal.fy;
-  cc.cx = cal.cx;
-  cc.cy = cal.cy;
-  if (cal.distortion_model != "none") cc.distortion = cal.distortion;
-  cc.source = source;
-  return cc;
 }
 
 // One tracker configuration fed frame by frame, accumulating its statistics.
@@ -207,7 +194,7 @@ inline SequenceResult RunSuiteSequence(const std::string& name, const sim::Suite
   SequenceResult result;
   result.has_networks = seq.has_networks();
   const auto camera =
-      std::shared_ptr<const CameraModel>(CreateCameraModel(ToCameraConfig(seq.camera_calibration(), "simulator:" + name)));
+      std::shared_ptr<const CameraModel>(CreateCameraModel(CameraConfigFromCalibration(seq.camera_calibration(), "simulator:" + name)));
   std::vector<std::unique_ptr<Variant>> variants;
   for (const VariantSpec& s : specs) variants.push_back(std::make_unique<Variant>(s, camera));
   double latency_s = 0.0;

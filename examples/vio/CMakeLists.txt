@@ -4,7 +4,8 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
 add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp)
 add_library(mdevio::vio_app ALIAS mdevio_vio_app)
-target_include_directories(mdevio_vio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# examples/ for camera_from_calibration.h, shared with frontend_suite.
+target_include_directories(mdevio_vio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
 target_link_libraries(mdevio_vio_app PUBLIC
   mdevio::backend mdevio::frontend mdevio::datasets mdevio::simulator PRIVATE yaml-cpp)
 mdevio_set_warnings(mdevio_vio_app)

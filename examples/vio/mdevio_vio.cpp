@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
 
+#include "camera_from_calibration.h"
 #include "mdevio/backend/sliding_window_estimator.h"
 #include "mdevio/datasets/euroc_reader.h"
 #include "mdevio/datasets/m3ed_reader.h"
@@ -114,22 +115,9 @@ int main(int argc, char** argv) {
     }
 
     // Calibration: the configuration overrides the sequence.
-    mdevio::CameraConfig cam;
-    if (cfg.camera) {
-      cam = *cfg.camera;
-    } else {
-      cam.model = input.camera.distortion_model == "equidistant" ? "equidistant" : "radtan";
-      cam.width = input.camera.width;
-      cam.height = input.camera.height;
-      cam.fx = input.camera.fx;
-      cam.fy = input.camera.fy;
-      cam.cx = input.camera.cx;
-      cam.cy = input.camera.cy;
-      cam.distortion = input.camera.distortion;
-      if (input.camera.distortion_model == "none" || cam.distortion.empty())
-        cam.distortion = {0, 0, 0, 0};
-      cam.source = input.name + " calibration";
-    }
+    const mdevio::CameraConfig cam =
+        cfg.camera ? *cfg.camera
+                   : mdevio::CameraConfigFromCalibration(input.camera, input.name + " calibration");
     mdevio::backend::EstimatorOptions eo = cfg.estimator;
     eo.T_b_c = input.camera.T_b_c;  // camera in the IMU frame (vio_input.h)
     if (cfg.R_i_c) {
