@@ -44,5 +44,6 @@ estimate_extrinsic: 0
 estimate_td: 0
 td: 0.0
 keyframe_parallax: 10.0
+max_num_iterations: 8   # per solve; offline this is the whole budget
+realtime: 0             # 1: also cap each solve at max_solver_time (s) of wall clock
 max_solver_time: 0.04
-max_num_iterations: 8

@@ -12,11 +12,12 @@ equalize: 1             # CLAHE before tracking
 
 # Estimator
 estimate_extrinsic: 0   # 0: fixed, 1: refine around the given value
-estimate_td: 0          # time-offset estimation is not supported
+estimate_td: 0          # 0: td fixed, 1: estimate the camera-IMU time offset from td
 td: 0.0                 # camera time + td = IMU time, s
 keyframe_parallax: 10.0 # px at focal 460
-max_solver_time: 0.04   # s per solve
-max_num_iterations: 8
+max_num_iterations: 8   # per solve: the whole budget offline (runs repeat bit for bit)
+realtime: 0             # 1: also cap each solve at max_solver_time of wall clock (live use;
+max_solver_time: 0.04   #    results then depend on the machine's load), s
 window_size: 10
 linear_solver: DENSE_SCHUR
 num_threads: 1

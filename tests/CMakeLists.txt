@@ -1,7 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# mdevio_add_test(<name> [LIBS...]): one GoogleTest executable from <name>.cpp.
+# Labels (docs/README "Tests"): unit (self-contained), data (reads ../shared/data, skips when it
+# is absent), e2e (whole programs on simulated sequences). Each test has a timeout.
+# mdevio_add_test(<name> [LIBS...]): one GoogleTest executable from <name>.cpp, labelled data
+# when its source refers to MDEVIO_SHARED_DATA, unit otherwise.
 function(mdevio_add_test name)
   add_executable(${name} ${name}.cpp)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -12,9 +15,16 @@ function(mdevio_add_test name)
   target_compile_definitions(${name} PRIVATE
     MDEVIO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
     MDEVIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp _source)
+  string(FIND "${_source}" "MDEVIO_SHARED_DATA" _uses_data)
+  if(_uses_data EQUAL -1)
+    set(_label unit)
+  else()
+    set(_label data)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_label} TIMEOUT 300)
 endfunction()
 
-foreach(dir factors frontend backend_init backend evaluation datasets simulator vio)
+foreach(dir factors frontend backend_init backend evaluation datasets simulator vio e2e)
   add_subdirectory(${dir})
 endforeach()

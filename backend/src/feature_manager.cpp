@@ -188,7 +188,7 @@ double FeatureManager::MeanReprojectionErrorPx(const Feature& f, const CameraPos
     const auto it = T_w_c.find(o.frame_id);
     if (it == T_w_c.end()) continue;
     const Eigen::Vector3d p_c = it->second.inverse() * p_w;
-    if (!(p_c.z() > 1e-6)) return -1.0;
+    if (!(p_c.z() > options_.min_depth_m)) return -1.0;
     sum += (p_c.head<2>() / p_c.z() - o.point.head<2>()).norm();
     ++n;
   }

@@ -128,7 +128,20 @@ bool RefineVisualInertial(const std::vector<FeatureObservations>& obs,
     T_w_b.linear() = (*states)[anchor].q_w_b.toRotationMatrix();
     T_w_b.translation() = (*states)[anchor].p_w_b;
     const double z = (T_c_b * T_w_b.inverse() * p_w).z();
-    if (!(z > 0.0)) continue;
+    // A residual that cannot be evaluated at the start makes Ceres abandon the whole solve:
+    // keep only points in front of every camera that sees them.
+    // (The factor's point is the anchor ray at depth z.)
+    bool in_front = z > reprojection.min_depth_m;
+    const Eigen::Vector3d& x_a = obs[anchor].at(id);
+    const Eigen::Vector3d p_ray_w = T_w_b * T_b_c * (x_a / x_a.z() * z);
+    for (int k = anchor + 1; k < N && in_front; ++k) {
+      if (obs[k].count(id) == 0) continue;
+      Eigen::Isometry3d T_w_bk = Eigen::Isometry3d::Identity();
+      T_w_bk.linear() = (*states)[k].q_w_b.toRotationMatrix();
+      T_w_bk.translation() = (*states)[k].p_w_b;
+      in_front = (T_c_b * T_w_bk.inverse() * p_ray_w).z() > reprojection.min_depth_m;
+    }
+    if (!in_front) continue;
     features[id] = Anchored{anchor, 1.0 / z};
   }
   for (auto& [id, f] : features) {

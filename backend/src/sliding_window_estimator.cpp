@@ -201,7 +201,7 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
     AddFrameToProblem(NewestFrame(), previous);
     features_.Triangulate(CameraPosesOfWindow());
     AddVisualResiduals();
-    Solve(options_.max_num_iterations, options_.max_solver_time_s, &out);
+    Solve(options_.max_num_iterations, true, &out);
     int in_problem = 0;
     const int outliers = RemoveOutliers(&in_problem);
     std::string failure = DetectFailure(predicted, decision.tracked);
@@ -294,7 +294,7 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
   ++num_initializations_;
   out->just_initialized = true;
   BuildProblem();
-  Solve(options_.max_num_iterations, options_.max_solver_time_s, out);
+  Solve(options_.max_num_iterations, true, out);
   int in_problem = 0;
   RemoveOutliers(&in_problem);
 }
@@ -348,7 +348,11 @@ void SlidingWindowEstimator::ResetState() {
 
 void SlidingWindowEstimator::BuildProblem() {
   ceres::Problem::Options po;
-  po.enable_fast_removal = true;  // blocks and residuals are removed every frame
+  // Fast removal keeps each block's residuals in a hash set, and RemoveParameterBlock then
+  // removes them in hash (address) order, which reorders the program and so the sums of
+  // every later solve: runs would not repeat. The plain scan is deterministic and costs
+  // little at this size (docs/backend.md, "Determinism").
+  po.enable_fast_removal = false;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(po);
@@ -416,6 +420,7 @@ void SlidingWindowEstimator::AddVisualResiduals() {
   ReprojectionParams params;
   params.focal_length_px = options_.focal_length_px;
   params.pixel_sigma_px = options_.pixel_sigma_px;
+  params.min_depth_m = options_.features.min_depth_m;
   for (auto& [id, feat] : features_.features()) {
     if (!feat.has_depth || feat.observations.size() < 2) continue;
     if (!feat.in_problem) {
@@ -444,30 +449,63 @@ void SlidingWindowEstimator::AddVisualResiduals() {
   }
 }
 
-void SlidingWindowEstimator::Solve(int max_iterations, double max_time_s,
+void SlidingWindowEstimator::Solve(int max_iterations, bool cap_time,
                                    EstimatorFrameOutput* out) {
   const auto t0 = std::chrono::steady_clock::now();
+  const int dropped = DropUnevaluableFeatures();
+  num_features_behind_camera_ += dropped;
   ceres::Solver::Options so;
   so.linear_solver_type =
       options_.linear_solver == "SPARSE_SCHUR" ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
   so.trust_region_strategy_type = ceres::DOGLEG;
   so.max_num_iterations = max_iterations;
-  so.max_solver_time_in_seconds = max_time_s;
+  // Offline the budget is iterations only, so runs repeat bit for bit (estimator_options.h).
+  if (options_.realtime && cap_time) so.max_solver_time_in_seconds = options_.max_solver_time_s;
   so.num_threads = options_.num_threads;
   so.minimizer_progress_to_stdout = false;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, problem_.get(), &summary);
+  // On FAILURE Ceres leaves the parameter blocks where they were.
+  const bool usable = summary.IsSolutionUsable();
+  if (!usable) ++num_failed_solves_;
   if (out) {
     out->solve_ms += MsSince(t0);
     out->solver_iterations += static_cast<int>(summary.iterations.size());
     out->final_cost = summary.final_cost;
+    out->features_behind_camera += dropped;
+    if (!usable) {
+      out->solve_failed = true;
+      out->solve_message = summary.message;
+    }
   }
+}
+
+int SlidingWindowEstimator::DropUnevaluableFeatures() {
+  // Ceres abandons a solve whose starting point has a residual that cannot be evaluated, so
+  // each such feature is found (the factor's own test: depth at or below min_depth_m in its
+  // anchor or an observing camera) and removed with its residuals.
+  std::vector<int64_t> bad;
+  for (const auto& [id, feat] : features_.features()) {
+    if (!feat.in_problem) continue;
+    for (const FeatureObservation& o : feat.observations) {
+      double cost = 0.0;
+      if (o.residual && !problem_->EvaluateResidualBlock(o.residual, false, &cost, nullptr, nullptr)) {
+        bad.push_back(id);
+        break;
+      }
+    }
+  }
+  for (int64_t id : bad) {
+    problem_->RemoveParameterBlock(features_.features().at(id).inv_depth);
+    features_.Erase(id);
+  }
+  return static_cast<int>(bad.size());
 }
 
 void SlidingWindowEstimator::SolveToConvergence(int max_iterations) {
   if (!problem_) return;
-  Solve(max_iterations, 1e6, nullptr);
+  Solve(max_iterations, false, nullptr);
 }
 
 int SlidingWindowEstimator::RemoveOutliers(int* in_problem) {
@@ -490,7 +528,10 @@ int SlidingWindowEstimator::RemoveOutliers(int* in_problem) {
 std::string SlidingWindowEstimator::DetectFailure(const ImuState& predicted, int tracked) const {
   std::ostringstream os;
   const ImuState s = StateOf(*NewestFrame());
-  if (tracked < options_.min_tracked_features)
+  if (!s.p_w_b.allFinite() || !s.q_w_b.coeffs().allFinite() || !s.v_w.allFinite() ||
+      !s.ba.allFinite() || !s.bg.allFinite())
+    os << "the newest state is not finite";
+  else if (tracked < options_.min_tracked_features)
     os << "only " << tracked << " tracked features (min_tracked_features "
        << options_.min_tracked_features << ")";
   else if (s.ba.norm() > options_.max_accel_bias)
@@ -518,20 +559,25 @@ void SlidingWindowEstimator::Slide(bool second_newest_is_keyframe) {
 void SlidingWindowEstimator::Marginalize(
     const std::vector<double*>& blocks,
     const std::function<bool(ceres::ResidualBlockId)>& include) {
-  std::set<ceres::ResidualBlockId> residuals;
-  for (double* b : blocks) {
-    if (!problem_->HasParameterBlock(b)) continue;
-    std::vector<ceres::ResidualBlockId> ids;
-    problem_->GetResidualBlocksForParameterBlock(b, &ids);
-    for (ceres::ResidualBlockId id : ids)
-      if (include(id)) residuals.insert(id);
+  // The residuals to fold, in the problem's own order (set by the sequence of additions and
+  // removals), not by address or hash: the sums, hence the prior, must not depend on where the
+  // allocator put the blocks. One pass over the problem (no fast-removal index, see
+  // BuildProblem).
+  const std::set<const double*> removed(blocks.begin(), blocks.end());
+  std::vector<ceres::ResidualBlockId> all, ordered;
+  problem_->GetResidualBlocks(&all);
+  std::vector<double*> pb;
+  for (ceres::ResidualBlockId id : all) {
+    problem_->GetParameterBlocksForResidualBlock(id, &pb);
+    if (std::any_of(pb.begin(), pb.end(), [&](double* b) { return removed.count(b) > 0; }) &&
+        include(id))
+      ordered.push_back(id);
   }
-  if (residuals.empty()) return;
+  if (ordered.empty()) return;
+  const std::set<ceres::ResidualBlockId> residuals(ordered.begin(), ordered.end());
   Marginalizer marg;
   std::set<const double*> declared;
-  std::vector<std::vector<double*>> residual_blocks;
-  for (ceres::ResidualBlockId id : residuals) {
-    std::vector<double*> pb;
+  for (ceres::ResidualBlockId id : ordered) {
     problem_->GetParameterBlocksForResidualBlock(id, &pb);
     for (double* b : pb) {
       if (!declared.insert(b).second) continue;

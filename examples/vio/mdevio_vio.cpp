@@ -139,6 +139,9 @@ int main(int argc, char** argv) {
 
     // num_threads is the whole pipeline's budget: OpenCV's image work included.
     cv::setNumThreads(eo.num_threads);
+    if (eo.realtime)
+      std::printf("realtime: 1: each solve is also capped at max_solver_time = %g s of wall "
+                  "clock, so results depend on the machine's load\n", eo.max_solver_time_s);
     std::shared_ptr<const mdevio::CameraModel> camera = mdevio::CreateCameraModel(cam);
     mdevio::KltTracker tracker(cfg.tracker, camera);
     mdevio::backend::SlidingWindowEstimator estimator(eo, cfg.init);
@@ -150,7 +153,7 @@ int main(int argc, char** argv) {
       timing.open(timing_path);
       if (!timing) throw std::runtime_error("cannot write --timing " + timing_path);
       timing << "# t_ns frontend_ms solve_ms marginalization_ms backend_ms features iterations "
-                "status(0 initializing, 1 tracking, 2 failure) td_s\n";
+                "status(0 initializing, 1 tracking, 2 failure) td_s behind_camera solve_ok\n";
     }
     if (!gt_path.empty()) {
       std::ofstream gt(gt_path);
@@ -236,6 +239,9 @@ int main(int argc, char** argv) {
                                       : "in a NEW world frame (gap longer than max_bridge_s)");
         bridged += out.world_bridged ? 1 : 0;
       }
+      if (out.solve_failed)
+        std::printf("[%8.2f s] solve failed (%s): the frame keeps its IMU prediction\n",
+                    (t_img - first_t) * 1e-9, out.solve_message.c_str());
       if (out.failure) {
         ++reinit;
         std::printf("[%8.2f s] FAILURE: %s -> re-initializing\n", (t_img - first_t) * 1e-9,
@@ -249,7 +255,8 @@ int main(int argc, char** argv) {
         timing << t_img << " " << fe_ms << " " << out.solve_ms << " " << out.marginalization_ms
                << " " << out.total_ms << " " << ff.features.size() << " "
                << out.solver_iterations << " " << (out.failure ? 2 : out.initialized ? 1 : 0)
-               << " " << out.td_s << "\n";
+               << " " << out.td_s << " " << out.features_behind_camera << " "
+               << (out.solve_failed ? 0 : 1) << "\n";
       const double t_rel = (t_img - first_t) * 1e-9;
       if (!quiet && t_rel >= next_progress_s) {
         next_progress_s += progress_every_s;
@@ -274,6 +281,8 @@ int main(int argc, char** argv) {
     else
       std::printf("  never initialized\n");
     std::printf("  re-initializations: %d (%d in the previous world frame)\n", reinit, bridged);
+    std::printf("  failed solves: %d; features dropped before a solve (at or behind a camera): "
+                "%d\n", estimator.num_failed_solves(), estimator.num_features_behind_camera());
     if (eo.estimate_td) std::printf("  time offset td: %.5f s\n", estimator.td_s());
     if (eo.estimate_extrinsic) {
       const Eigen::Isometry3d T = estimator.T_b_c();

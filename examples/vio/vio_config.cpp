@@ -154,6 +154,8 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.tracker.equalize = Flag(v, file, key);
     } else if (key == "keyframe_parallax") {
       e.features.keyframe_parallax_px = Positive(v, file, key);
+    } else if (key == "realtime") {
+      e.realtime = Flag(v, file, key);
     } else if (key == "max_solver_time") {
       e.max_solver_time_s = Positive(v, file, key);
     } else if (key == "max_num_iterations") {

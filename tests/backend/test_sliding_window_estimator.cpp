@@ -394,6 +394,101 @@ TEST(SlidingWindowEstimator, RefinesThePerturbedExtrinsic) {
   EXPECT_LT(trans_err_m, 0.015);
 }
 
+// A feature whose depth puts it behind a later camera of the window (a wrong initializer
+// point) would make its residual fail at the start of the solve, and Ceres would then abandon
+// the whole solve, leaving every frame at its IMU prediction. The estimator drops such features
+// before solving, counts them, and the solve goes on.
+TEST(SlidingWindowEstimator, DropsAFeatureBehindACameraBeforeSolving) {
+  Scene scene;
+  scene.pixel_noise_px = 0.5;
+  // The first window spans 0.5 s in which the camera moves ~0.25 m along its optical axis (the
+  // radial wobble). Pick a landmark seen in frames 0 and 10, and put it on its frame-0 ray at
+  // the depth where frame 10 sees it 5 cm behind its image plane.
+  const double t0 = 0.0, t10 = 0.5;
+  const Eigen::Isometry3d T_w_c0 = scene.CameraPose(t0), T_w_c10 = scene.CameraPose(t10);
+  int64_t bad_id = -1;
+  Eigen::Vector3d bad_point_w = Eigen::Vector3d::Zero();
+  double bad_depth0 = 0.0;
+  for (size_t i = 0; i < scene.landmarks.size() && bad_id < 0; ++i) {
+    const Eigen::Vector3d p0 = T_w_c0.inverse() * scene.landmarks[i];
+    const Eigen::Vector3d p10 = T_w_c10.inverse() * scene.landmarks[i];
+    if (p0.z() < 0.5 || std::abs(p0.x() / p0.z()) > 0.6 || std::abs(p0.y() / p0.z()) > 0.4 ||
+        p10.z() < 0.5 || std::abs(p10.x() / p10.z()) > 0.6 || std::abs(p10.y() / p10.z()) > 0.4)
+      continue;
+    // Depth in camera 10 of the frame-0 ray point at depth s: a + b s.
+    const Eigen::Vector3d ray0 = p0 / p0.z();
+    const Eigen::Isometry3d T_c10_c0 = T_w_c10.inverse() * T_w_c0;
+    const double a = T_c10_c0.translation().z();
+    const double b = (T_c10_c0.rotation() * ray0).z();
+    const double s = (-0.05 - a) / b;
+    if (s < 0.15) continue;  // must stay in front of the anchor by more than min_depth_m
+    bad_id = static_cast<int64_t>(i);
+    bad_depth0 = s;
+    bad_point_w = T_w_c0 * (ray0 * s);
+  }
+  ASSERT_GE(bad_id, 0) << "no landmark fits the geometry";
+  const Eigen::Vector3d p10 = T_w_c10.inverse() * bad_point_w;
+  ASSERT_LT(p10.z(), 0.0);
+
+  InitializeFn gt = GroundTruthInit(scene);
+  InitializeFn init = [&](const std::vector<InitFrame>& frames, const Eigen::Isometry3d& T) {
+    InitResult r = gt(frames, T);
+    r.points_w[bad_id] = bad_point_w;
+    return r;
+  };
+  SlidingWindowEstimator est(Options(scene), InitializerOptions{}, init);
+  const RunStats st = RunSequence(&est, &scene, 3.0);
+  int dropped_at_init = -1, failed_solves = 0;
+  for (const FrameRecord& r : st.frames) {
+    if (r.out.just_initialized) dropped_at_init = r.out.features_behind_camera;
+    failed_solves += r.out.solve_failed ? 1 : 0;
+  }
+  std::printf("behind camera: landmark %lld at %.3f m in its anchor, %.3f m in frame 10; "
+              "dropped at initialization %d, in total %d; failed solves %d; max |dp| %.4f m\n",
+              static_cast<long long>(bad_id), bad_depth0, p10.z(), dropped_at_init,
+              est.num_features_behind_camera(), failed_solves, st.max_position_error_m);
+  EXPECT_EQ(dropped_at_init, 1);
+  EXPECT_EQ(est.num_failed_solves(), 0);
+  EXPECT_EQ(failed_solves, 0);
+  EXPECT_EQ(st.failures, 0);
+  // Measured 2.4 mm; the bound of the clean tracking test.
+  EXPECT_LT(st.max_position_error_m, 0.05);
+}
+
+// Offline the solver budget is iterations only, and nothing depends on where the allocator
+// put a block (marginalization folds residuals in the problem's order): two estimators fed the
+// same input in one process, whose blocks live at different addresses, agree bit for bit.
+TEST(SlidingWindowEstimator, TwoRunsAgreeBitForBit) {
+  auto run = [](std::vector<WindowFrameState>* states, std::vector<double>* costs) {
+    Scene scene;
+    scene.pixel_noise_px = 1.0;
+    SlidingWindowEstimator est(Options(scene), InitializerOptions{}, GroundTruthInit(scene));
+    const RunStats st = RunSequence(&est, &scene, 3.0);
+    for (const FrameRecord& r : st.frames) costs->push_back(r.out.final_cost);
+    *states = est.WindowStates();
+  };
+  std::vector<WindowFrameState> a, b;
+  std::vector<double> cost_a, cost_b;
+  run(&a, &cost_a);
+  // Small live allocations of assorted sizes take the heap the first run freed, so the second
+  // run's blocks land elsewhere and in another address order.
+  std::vector<std::vector<char>> ballast;
+  for (int i = 0; i < 5000; ++i) ballast.emplace_back(static_cast<size_t>(16 + (i * 37) % 400));
+  run(&b, &cost_b);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(cost_a.size(), cost_b.size());
+  for (size_t k = 0; k < cost_a.size(); ++k) EXPECT_EQ(cost_a[k], cost_b[k]) << "frame " << k;
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].t_ns, b[k].t_ns);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(a[k].state.p_w_b[i], b[k].state.p_w_b[i]);
+      EXPECT_EQ(a[k].state.v_w[i], b[k].state.v_w[i]);
+      EXPECT_EQ(a[k].state.bg[i], b[k].state.bg[i]);
+    }
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(a[k].state.q_w_b.coeffs()[i], b[k].state.q_w_b.coeffs()[i]);
+  }
+}
+
 // The real initializer (VisualInertialInitializer) inside the estimator: the
 // world it builds is gravity-aligned with an arbitrary yaw and origin, so compare
 // yaw-free quantities: speed and tilt of every tracked frame.

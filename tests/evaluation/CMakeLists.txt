@@ -8,7 +8,7 @@ if(TARGET mdevio_eval)
            COMMAND mdevio_eval --gt ${CMAKE_CURRENT_BINARY_DIR}/no_such_gt.txt
                                --est ${CMAKE_CURRENT_BINARY_DIR}/no_such_est.txt)
   set_tests_properties(mdevio_eval_missing_file PROPERTIES
-    PASS_REGULAR_EXPRESSION "no_such_gt.txt: cannot open file")
+    PASS_REGULAR_EXPRESSION "no_such_gt.txt: cannot open file" LABELS unit TIMEOUT 60)
   set(_kitti ${PROJECT_SOURCE_DIR}/../shared/data/evo_kitti00)
   if(EXISTS ${_kitti}/KITTI_00_gt.txt)
     add_test(NAME mdevio_eval_kitti00_oracle
@@ -16,6 +16,7 @@ if(TARGET mdevio_eval)
                                  --gt-format kitti --est-format kitti --align se3
                                  --rpe-pairs est --rpe-delta 10)
     set_tests_properties(mdevio_eval_kitti00_oracle PROPERTIES
-      PASS_REGULAR_EXPRESSION "ATE translation +1\\.3034 +1\\.1570 +1\\.0656 +3\\.5879.*RPE translation 10m +0\\.2263 +0\\.1690")
+      PASS_REGULAR_EXPRESSION "ATE translation +1\\.3034 +1\\.1570 +1\\.0656 +3\\.5879.*RPE translation 10m +0\\.2263 +0\\.1690"
+      LABELS data TIMEOUT 60)
   endif()
 endif()

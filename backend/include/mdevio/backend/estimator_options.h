@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "mdevio/factors/imu_preintegration.h"
+#include "mdevio/factors/reprojection_factor.h"
 
 namespace mdevio::backend {
 
@@ -21,7 +22,9 @@ struct FeatureManagerOptions {
   // least this angle (deg), else depth is too uncertain to start from.
   int min_observations = 2;
   double min_triangulation_angle_deg = 1.0;
-  double min_depth_m = 0.1;
+  // The one "in front of the camera" threshold of the estimator: triangulation, depth
+  // transfer, outlier checks, the pre-solve check and the reprojection factors all use it.
+  double min_depth_m = kDefaultMinDepthM;
   double max_depth_m = 200.0;
 
   void Validate() const;  // throws std::invalid_argument naming the field
@@ -31,10 +34,16 @@ struct EstimatorOptions {
   int window_size = 10;  // keyframes; the window holds window_size + 1 frames
   FeatureManagerOptions features;
 
-  // Solver (Ceres).
+  // Solver (Ceres). Offline (realtime false, the default) the budget per solve is
+  // max_num_iterations alone, so the same input gives the same trajectory bit for bit on any
+  // machine load. realtime true adds the wall-clock cap max_solver_time_s (VINS-Mono's
+  // behaviour for live use): each solve then stops wherever the cap finds it, and results
+  // depend on how busy the machine is. num_threads > 1 is not bit-reproducible either: Ceres
+  // sums per-thread partial results in a schedule-dependent order.
   std::string linear_solver = "DENSE_SCHUR";  // or SPARSE_SCHUR (SuiteSparse)
   int max_num_iterations = 8;
-  double max_solver_time_s = 0.04;
+  bool realtime = false;
+  double max_solver_time_s = 0.04;  // used only when realtime
   int num_threads = 1;
 
   // Measurement models.

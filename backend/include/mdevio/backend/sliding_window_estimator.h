@@ -79,6 +79,13 @@ struct EstimatorFrameOutput {
   double solve_ms = 0.0, marginalization_ms = 0.0, total_ms = 0.0;
   int solver_iterations = 0;
   double final_cost = 0.0;
+  // Features dropped before a solve because a residual could not be evaluated at the current
+  // state (a point at or behind one of its cameras, FeatureManagerOptions::min_depth_m).
+  int features_behind_camera = 0;
+  // Ceres returned no usable solution (a solve of this frame): the state stays where the solve
+  // started (the IMU prediction for the newest frame); solve_message says why.
+  bool solve_failed = false;
+  std::string solve_message;
 };
 
 class SlidingWindowEstimator {
@@ -98,6 +105,8 @@ class SlidingWindowEstimator {
   bool initialized() const { return initialized_; }
   int num_initializations() const { return num_initializations_; }
   int num_failures() const { return num_failures_; }
+  int num_failed_solves() const { return num_failed_solves_; }
+  int num_features_behind_camera() const { return num_features_behind_camera_; }
   std::vector<WindowFrameState> WindowStates() const;
   const FeatureManager& feature_manager() const { return features_; }
   Eigen::Isometry3d T_b_c() const;
@@ -121,7 +130,11 @@ class SlidingWindowEstimator {
   void AddFrameToProblem(Frame* frame, Frame* previous);
   void AddVisualResiduals();
   void AddGaugePrior(Frame* frame);
-  void Solve(int max_iterations, double max_time_s, EstimatorFrameOutput* out);
+  // Drops the features whose residuals cannot be evaluated, then solves; the wall-clock cap
+  // applies only with EstimatorOptions::realtime and cap_time.
+  void Solve(int max_iterations, bool cap_time, EstimatorFrameOutput* out);
+  // Returns the number of features removed (see EstimatorFrameOutput::features_behind_camera).
+  int DropUnevaluableFeatures();
   // Returns the number removed; *in_problem: features in the problem before.
   int RemoveOutliers(int* in_problem);
   std::string DetectFailure(const ImuState& predicted, int tracked) const;
@@ -147,6 +160,8 @@ class SlidingWindowEstimator {
   int64_t last_init_attempt_ns_ = 0;
   int num_initializations_ = 0;
   int num_failures_ = 0;
+  int num_failed_solves_ = 0;
+  int num_features_behind_camera_ = 0;
   bool use_prior_ = true;
 
   double T_b_c_[7];

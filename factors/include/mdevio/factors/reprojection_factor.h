@@ -24,9 +24,11 @@
 // The residual depends on q / |q| only (rotation matrices are built with the
 // 2 / |q|^2 scaling), so the ambient Jacobian is exact even off the unit sphere.
 //
-// Evaluate returns false (Ceres then rejects the step) when lambda <= 0 or is
-// non-finite, when the point lies behind camera j (z <= min_depth_m), or when
-// any input is non-finite.
+// Evaluate returns false when lambda <= 0 or is non-finite, when the point lies
+// behind camera j (z <= min_depth_m), or when any input is non-finite. At a
+// trial point Ceres then rejects the step; at the starting point it abandons the
+// whole solve, so a caller must drop such residuals before solving (the
+// backend's estimator does, with the same min_depth_m).
 //
 // Example:
 //   mdevio::ReprojectionParams params;  // focal 460 px, sigma 1.5 px
@@ -50,11 +52,15 @@
 
 namespace mdevio {
 
+// A point closer than this to a camera's image plane counts as behind it: nearer than any
+// scene a VIO tracks, and far enough from z = 0 that projections stay well conditioned.
+inline constexpr double kDefaultMinDepthM = 0.1;
+
 // How a reprojection residual is weighted and when a point counts as behind.
 struct ReprojectionParams {
-  double focal_length_px = 460.0;  // converts the normalized plane to pixels
-  double pixel_sigma_px = 1.5;     // feature position noise, 1 sigma
-  double min_depth_m = 1e-3;       // z in camera j at or below this is "behind"
+  double focal_length_px = 460.0;          // converts the normalized plane to pixels
+  double pixel_sigma_px = 1.5;             // feature position noise, 1 sigma
+  double min_depth_m = kDefaultMinDepthM;  // z in camera j at or below this is "behind"
 };
 
 // sqrt_info = f / sigma (the information is isotropic on the plane).
