@@ -35,6 +35,11 @@ TEST(FactorGraphSolve, NoiseFreeConvergesToGroundTruth) {
 // 0.5 px pixel noise and 3 % network noise: the estimate is as good as the data allows.
 // Bounds are about 2x the worst of seeds 1-10 (position 1.5-23 mm, velocity 3-40 mm/s,
 // rotation 0.05-0.12 deg from the 0.002 rad/s gyro-bias prior, inverse depth 2-3 %).
+// Measured, seeds 1-3: position <= 6.8 mm, rotation <= 0.115 deg, velocity <= 11 mm/s,
+// inverse depth <= 3.1 % (0.20 of the initial), scale <= 1.7 %. Seeds 1-30 bar 28: worst
+// 30 mm, 0.154 deg, 51 mm/s, 4.7 % (seed 29; 1.3x), 0.28 of the initial (seed 29; 1.08x),
+// 3.7 %. Seed 28 is no noise tail: Ceres steps fail to evaluate and the solve stops at
+// 0.11 m, 19 % inverse depth (reported; the demo, not these bounds, needs the fix).
 TEST(FactorGraphSolve, NoisyConvergesNearGroundTruth) {
   for (unsigned seed : {1u, 2u, 3u}) {
     DemoOptions opt;

@@ -214,6 +214,7 @@ TEST(ImuPreintegration, AnalyticTrajectoryDeadReckoning) {
     const double e_q = AngleDeg(sj.q_w_b, tr.q(t1_s));
     std::printf("[dead reckoning 1 s, %s] |dp| = %.3g m, |dv| = %.3g m/s, |dq| = %.3g deg\n",
                 jittered ? "jittered dt" : "uniform dt", e_p, e_v, e_q);
+    // Measured (uniform / jittered): 1.0e-4 / 1.2e-4 m, 7.2e-4 / 8.3e-4 deg, 4.8e-5 / 5.7e-5 m/s.
     EXPECT_LT(e_p, 1e-3);
     EXPECT_LT(e_q, 0.01);
     EXPECT_LT(e_v, 5e-3);
@@ -249,6 +250,7 @@ TEST(ImuPreintegration, BiasJacobianFirstOrder) {
         const double ratio = prev[c] / e[c];
         std::printf("[bias jacobian] component %d scale %.4g: error %.3g, ratio %.3f\n", c, scale,
                     e[c], ratio);
+        // Measured 4.000-4.002; input signal seeds 1-30: 3.999-4.010.
         EXPECT_GT(ratio, 3.5) << "component " << c;
         EXPECT_LT(ratio, 4.5) << "component " << c;
       }
@@ -377,6 +379,8 @@ TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
   const Eigen::Matrix<double, 15, 15> P = ref.covariance();
   // Each 3x3 diagonal block: the trace within 10% (sampling error of a trace of
   // 3 variances from 2000 runs is ~2%), and every diagonal entry within 15%.
+  // Measured (seed 2024): traces within 2.1% (p), entries within 4.0% (bg z). Seeds 1-30:
+  // worst 6.6% and 10.2% (1.5x margin to both); the sd of one entry's ratio is 3.2%.
   const char* names[5] = {"p", "theta", "v", "ba", "bg"};
   for (int b = 0; b < 5; ++b) {
     const double tr_mc = C.block<3, 3>(3 * b, 3 * b).trace();

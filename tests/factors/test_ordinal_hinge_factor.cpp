@@ -110,7 +110,8 @@ TEST(OrdinalHinge, JacobiansMatchNumericAndAutoDiff) {
     EXPECT_TRUE(test::CheckAgainstNumeric(f, {&lambda_i, &lambda_j}, {}, 1e-7, 1e-7));
     EXPECT_TRUE(test::CheckAgainstReference(f, *ad, {&lambda_i, &lambda_j}, {}, 1e-14));
   }
-  // Both branches were exercised.
+  // Both branches were exercised: measured 12 of 30 active; seeds 1-30: 9-21 (Binomial(30, ~0.5),
+  // so [5, 25] is mean +- 3.6 sigma).
   EXPECT_GE(active, 5);
   EXPECT_LE(active, 25);
 }
