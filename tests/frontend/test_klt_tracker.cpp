@@ -119,6 +119,8 @@ TEST(KltTracker, HomographyPairTrackedToSubPixel) {
     std::cout << "[measured] homography pair, CLAHE " << (equalize ? "on" : "off") << ": " << n0
               << " features, " << err.size() << " tracked, median error " << Median(err)
               << " px, 95th percentile " << Quantile(err, 0.95) << " px\n";
+    // Measured (CLAHE on / off): 142 / 144 of 150 tracked, median 0.060 / 0.026 px, p95 0.30 /
+    // 0.07 px. Texture seeds 0-20 (as offsets to all textures): worst 141, 0.063 px, 0.31 px.
     EXPECT_GE(n0, 140u);
     EXPECT_GE(err.size(), 0.9 * n0);
     EXPECT_LT(Median(err), 0.1);
@@ -175,6 +177,8 @@ TEST(KltTracker, SequenceKeepsIdsGrowsTracksAndRespectsMinDistance) {
   }
   std::cout << "[measured] 12-frame translation: median error " << Median(err) << " px, median velocity error "
             << Median(vel_err) << " px/s, longest track " << max_len << "\n";
+  // Measured: 150 features every frame, median 0.026 px, 0.52 px/s; texture seeds 0-20: 150,
+  // worst 0.028 px, 0.56 px/s.
   EXPECT_EQ(max_len, 12);
   EXPECT_LT(Median(err), 0.1);
   EXPECT_LT(Median(vel_err), 2.0);  // 0.1 px / 50 ms
@@ -222,6 +226,7 @@ TEST(KltTracker, LongerTracksWinTheMinDistanceMask) {
   }
   std::cout << "[measured] zoom-out: " << masked_away << " tracks gave way to longer ones, "
             << unexplained << " other drops\n";
+  // Measured 102 and 0; texture seeds 0-20: 82-107 and at most 3.
   EXPECT_GE(masked_away, 10);
   EXPECT_LE(unexplained, std::max(2, masked_away / 10));
 }
@@ -247,7 +252,7 @@ TEST(KltTracker, PointsLeavingTheImageAreDropped) {
   EXPECT_GE(leaving, 3) << "the test needs features in the strip that leaves";
   EXPECT_EQ(leaving_kept, 0);
   // CLAHE (on by default) remaps each tile by its histogram, which a 35 px jump changes: 0.11 px
-  // measured here against 0.03 px without it.
+  // measured here against 0.03 px without it. Texture seeds 0-20: 5-11 leaving, worst 0.136 px.
   EXPECT_LT(Median(err), 0.2);
 }
 
@@ -257,59 +262,85 @@ TEST(KltTracker, RansacRejectsAnIndependentlyMovingPatch) {
   // own): its displacements point every way, so no epipolar geometry holds them with the rest.
   // (A patch merely translating differently would not do: with a planar background, some
   // epipole always explains a second translating group, and RANSAC rightly keeps it.)
-  const cv::Mat bg = MakeTexture(cv::Size(kW + 100, kH + 100), 5);
-  const cv::Mat ta = MakeTexture(cv::Size(320, 240), 6);
-  const cv::Mat tb = MakeTexture(cv::Size(300, 300), 7);
+  // Near the vertical through B's centre the turn is horizontal, along the (horizontal)
+  // epipolar lines, where no fundamental matrix can see it (RANSAC kept 103 of 330 such tracks
+  // over 41 texture sets): B's count is of the tracks that leave their epipolar line by > 3 px
+  // (3x the RANSAC threshold). RANSAC keeps 1.5% of those, in clusters (0-3 of 19-31 per set),
+  // so the count is summed over 4 texture sets. Before (one set, all of B, <= 10%), 7 of 20
+  // texture seeds failed: B was kept 8.4% of the time on average.
+  const cv::Matx23d b_turn = cv::getRotationMatrix2D(cv::Point2f(149.5f, 149.5f), 8.0, 1.0);
   const cv::Rect ra(40, 200, 320, 240), rb(480, 30, 200, 200);
-  auto frame = [&](double bg_dx, int a_dx, double b_deg) {
-    cv::Mat img = Crop(bg, {50 - bg_dx, 50});
-    ta.copyTo(img(ra + cv::Point(a_dx, 0)));
-    cv::Mat rot;
-    cv::warpAffine(tb, rot, cv::getRotationMatrix2D(cv::Point2f(149.5f, 149.5f), b_deg, 1.0), tb.size(),
-                   cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    rot(cv::Rect(50, 50, 200, 200)).copyTo(img(rb));
-    return img;
-  };
+  const cv::Rect ra1 = ra + cv::Point(7, 0);
   auto inside = [](const cv::Rect& r, const Eigen::Vector2d& p, int margin) {
     return p.x() >= r.x + margin && p.y() >= r.y + margin && p.x() < r.x + r.width - margin &&
            p.y() < r.y + r.height - margin;
   };
-  const cv::Rect ra1 = ra + cv::Point(7, 0);
-  struct Counts { int b_total = 0, b_kept = 0, a_total = 0, a_kept = 0, bg_total = 0, bg_kept = 0; };
-  auto run = [&](bool ransac) {
-    KltTrackerOptions o;
-    o.fundamental_ransac = ransac;
-    o.max_features = 400;  // dense enough for a real count on B
-    o.min_distance_px = 20.0;
-    KltTracker tracker(o, TestCamera());
-    const auto f0 = ById(tracker.TrackFrame(0, frame(0, 0, 0.0)));
-    const auto f1 = ById(tracker.TrackFrame(kDtNs, frame(3, 7, 8.0)));
-    Counts c;
-    for (const auto& [id, p] : f0) {
-      const bool kept = f1.count(id) && f1.at(id).track_length == 2;
-      if (inside(rb, p.pixel, 15)) {
-        ++c.b_total;
-        c.b_kept += kept;
-      } else if (inside(ra, p.pixel, 12) && inside(ra1, p.pixel + Eigen::Vector2d(7, 0), 12)) {
-        ++c.a_total;
-        c.a_kept += kept;
-      } else if (!inside(ra1 | ra, p.pixel, -12) && !inside(rb, p.pixel, -12) && p.pixel.x() < kW - 20) {
-        ++c.bg_total;
-        c.bg_kept += kept;
-      }
-    }
-    std::cout << "[measured] moving patch, RANSAC " << (ransac ? "on" : "off") << ": kept " << c.b_kept
-              << "/" << c.b_total << " on the turning patch B, " << c.a_kept << "/" << c.a_total
-              << " on A, " << c.bg_kept << "/" << c.bg_total << " on the background\n";
-    return c;
+  struct Counts {
+    int b_total = 0, b_kept = 0, b_on_line = 0, b_on_line_kept = 0, a_total = 0, a_kept = 0, bg_total = 0,
+        bg_kept = 0;
   };
-  const Counts on = run(true), off = run(false);
-  EXPECT_GE(on.b_total, 20);
-  EXPECT_LE(on.b_kept, on.b_total / 10);
-  EXPECT_GE(on.a_kept, 0.8 * on.a_total);
-  EXPECT_GE(on.bg_kept, 0.8 * on.bg_total);
-  // Without RANSAC most of B's tracks survive: the rejection above is RANSAC's doing.
-  EXPECT_GE(off.b_kept, off.b_total / 2);
+  int b_total = 0, b_kept = 0;
+  for (std::uint64_t set = 0; set < 4; ++set) {
+    SCOPED_TRACE("texture set " + std::to_string(set));
+    const cv::Mat bg = MakeTexture(cv::Size(kW + 100, kH + 100), 5 + 10 * set);
+    const cv::Mat ta = MakeTexture(cv::Size(320, 240), 6 + 10 * set);
+    const cv::Mat tb = MakeTexture(cv::Size(300, 300), 7 + 10 * set);
+    auto frame = [&](double bg_dx, int a_dx, double b_deg) {
+      cv::Mat img = Crop(bg, {50 - bg_dx, 50});
+      ta.copyTo(img(ra + cv::Point(a_dx, 0)));
+      cv::Mat rot;
+      cv::warpAffine(tb, rot, cv::getRotationMatrix2D(cv::Point2f(149.5f, 149.5f), b_deg, 1.0), tb.size(),
+                     cv::INTER_LINEAR, cv::BORDER_REFLECT);
+      rot(cv::Rect(50, 50, 200, 200)).copyTo(img(rb));
+      return img;
+    };
+    auto run = [&](bool ransac) {
+      KltTrackerOptions o;
+      o.fundamental_ransac = ransac;
+      o.max_features = 400;  // dense enough for a real count on B
+      o.min_distance_px = 20.0;
+      KltTracker tracker(o, TestCamera());
+      const auto f0 = ById(tracker.TrackFrame(0, frame(0, 0, 0.0)));
+      const auto f1 = ById(tracker.TrackFrame(kDtNs, frame(3, 7, 8.0)));
+      Counts c;
+      for (const auto& [id, p] : f0) {
+        const bool kept = f1.count(id) && f1.at(id).track_length == 2;
+        if (inside(rb, p.pixel, 15)) {
+          // Distance moved off the epipolar line: the vertical part of B's turn.
+          const cv::Vec2d q(p.pixel.x() - rb.x + 50, p.pixel.y() - rb.y + 50);
+          const double off_line = std::abs(b_turn(1, 0) * q[0] + b_turn(1, 1) * q[1] + b_turn(1, 2) - q[1]);
+          const bool on_line = off_line <= 3.0;
+          c.b_on_line += on_line;
+          c.b_on_line_kept += on_line && kept;
+          c.b_total += !on_line;
+          c.b_kept += !on_line && kept;
+        } else if (inside(ra, p.pixel, 12) && inside(ra1, p.pixel + Eigen::Vector2d(7, 0), 12)) {
+          ++c.a_total;
+          c.a_kept += kept;
+        } else if (!inside(ra1 | ra, p.pixel, -12) && !inside(rb, p.pixel, -12) && p.pixel.x() < kW - 20) {
+          ++c.bg_total;
+          c.bg_kept += kept;
+        }
+      }
+      std::cout << "[measured] moving patch, set " << set << ", RANSAC " << (ransac ? "on" : "off") << ": kept "
+                << c.b_kept << "/" << c.b_total << " on the turning patch B (and " << c.b_on_line_kept << "/"
+                << c.b_on_line << " moving along their epipolar line), " << c.a_kept << "/" << c.a_total
+                << " on A, " << c.bg_kept << "/" << c.bg_total << " on the background\n";
+      return c;
+    };
+    const Counts on = run(true), off = run(false);
+    b_total += on.b_total;
+    b_kept += on.b_kept;
+    // Measured (sets 0-3): A >= 0.95, background >= 0.86, B without RANSAC >= 0.85; worst
+    // of 124 texture sets: 0.87, 0.86, 0.68.
+    EXPECT_GE(on.a_kept, 0.8 * on.a_total);
+    EXPECT_GE(on.bg_kept, 0.8 * on.bg_total);
+    // Without RANSAC most of B's tracks survive: the rejection below is RANSAC's doing.
+    EXPECT_GE(off.b_kept, off.b_total / 2);
+  }
+  // Measured 0 of 88 kept; 31 runs of 4 other texture sets: 0-6 kept (at most 5.9%) of 85-109.
+  EXPECT_GE(b_total, 60);
+  EXPECT_LE(b_kept, b_total / 10);
 }
 
 TEST(KltTracker, RotationAndPixelPredictionsStartLkAtTheRightPlace) {
@@ -362,7 +393,9 @@ TEST(KltTracker, RotationAndPixelPredictionsStartLkAtTheRightPlace) {
   const int good_px = count_good(2, &med_px);
   std::cout << "[measured] 4 deg rotation, no pyramid: correctly tracked without prediction "
             << good_none << ", with rotation prediction " << good_rot << " (median " << med_rot
-            << " px), with pixel prediction " << good_px << "\n";
+            << " px), with pixel prediction " << good_px << " (median " << med_px << " px)\n";
+  // Measured 0 / 128 / 128 tracked, median 0.078 px with either prediction. Texture seeds 0-20:
+  // at most 1 without, >= 122 with, median 0.066-0.085 px (mean 0.077, sd 0.005: 0.1 is 4.6 sd).
   EXPECT_GE(good_rot, 100);
   EXPECT_LT(med_rot, 0.1);
   EXPECT_GE(good_px, 100);
@@ -405,6 +438,7 @@ TEST(KltTracker, DiftComposesTheTrackingImageAndFindsCornersOnFlatTexture) {
   }
   std::cout << "[measured] flat image + textured depth, DIFT: " << f0.size() << " features, "
             << err.size() << " tracked, median error " << Median(err) << " px\n";
+  // Measured 148 of 150, median 0.0012 px; texture seeds 0-20: >= 145, worst 0.025 px.
   EXPECT_GE(err.size(), 0.8 * f0.size());
   EXPECT_LT(Median(err), 0.1);
 }
@@ -438,7 +472,7 @@ TEST(KltTracker, DepthValuesAreSampledAndNaNRegionsGiveNaN) {
       EXPECT_EQ(x.depth_value, expected);
     }
   }
-  EXPECT_GT(n_nan, 20);
+  EXPECT_GT(n_nan, 20);  // measured 74 and 73; texture seeds 0-20: >= 63
   EXPECT_GT(n_val, 20);
   const FeatureFrame& g = tracker.TrackFrame(kDtNs, Crop(big, {71, 70}));
   EXPECT_FALSE(g.has_depth);
@@ -477,7 +511,7 @@ TEST(KltTracker, BadInputThrowsClearErrorsAndLeavesStateIntact) {
   const FeatureFrame& f = tracker.TrackFrame(kDtNs, Crop(big, {11, 10}));
   int continued = 0;
   for (const auto& x : f.features) continued += x.track_length == 2;
-  EXPECT_GE(continued, 0.9 * n0);
+  EXPECT_GE(continued, 0.9 * n0);  // measured 149 of 150; texture seeds 0-20: >= 147
   // A depth map full of NaN is not an error.
   EXPECT_NO_THROW(tracker.TrackFrame(2 * kDtNs, Crop(big, {12, 10}), cv::Mat(kH, kW, CV_32FC1, cv::Scalar(NAN))));
   KltTrackerOptions dift_opt;
@@ -533,6 +567,7 @@ TEST(KltTracker, CornerFloorKeepsClaheFromTurningNoiseIntoFeatures) {
   const int b_total = static_cast<int>(b.features.size()), b_off = off_poster(b);
   std::cout << "[measured] noisy wall + poster, CLAHE on: " << a_total << " features (" << a_off
             << " on the bare wall) without the floor, " << b_total << " (" << b_off << ") with it\n";
+  // Measured 133, 0, 17; noise and texture seeds 0-20: >= 129, 0, >= 16.
   EXPECT_GT(a_off, 50);
   EXPECT_EQ(b_off, 0);
   EXPECT_GE(b_total, 8);  // the poster still gives its corners (about 4 x 5 cells of 30 px)
@@ -551,6 +586,7 @@ TEST(KltTracker, ColourInputAndBackwardCheck) {
   std::vector<double> err;
   for (const auto& x : f1.features)
     if (x.track_length == 2) err.push_back((x.pixel - (f0.at(x.id).pixel - Eigen::Vector2d(1.5, 0.5))).norm());
+  // Measured 0.967 tracked, median 0.017 px; texture seeds 0-20: >= 0.96, worst 0.021 px.
   EXPECT_GE(err.size(), 0.9 * f0.size());
   EXPECT_LT(Median(err), 0.1);
 }

@@ -60,6 +60,7 @@ TEST(ShiTomasiDetector, MatchesGoodFeaturesToTrack) {
       detector.Detect(img, mask, n, &mine);
       cv::goodFeaturesToTrack(img, ref, n, 0.01, 30.0, mask, 3);
       ASSERT_EQ(mine.size(), ref.size()) << "seed " << seed << " n " << n;
+      // Measured 1.0, and the top 5 within 0 px, for texture seeds 1-20.
       EXPECT_GE(Overlap(mine, ref), 0.97) << "seed " << seed << " n " << n;
       // The strongest corners agree one to one, in order.
       for (int i = 0; i < 5; ++i) {
@@ -97,14 +98,15 @@ TEST(ShiTomasiDetector, AbsoluteFloorRejectsPureNoiseButKeepsTexture) {
   ShiTomasiDetector relative(ShiTomasiOptions{0.01, 30.0, 3, 0.0});
   ShiTomasiDetector floored(ShiTomasiOptions{0.01, 30.0, 3, floor});
   std::vector<cv::Point2f> rel, abs;
+  std::size_t noise_corners = 0;
   for (int seed = 1; seed <= 3; ++seed) {
     // Noise of sigma 2 grey levels (the simulator's default, and typical of a global-shutter
-    // camera): the relative threshold fills the image with "corners", the floor finds none.
+    // camera): the relative threshold fills the image with "corners", the floor (almost) none.
     const cv::Mat noise = Noise(cv::Size(752, 480), 2.0, seed);
     relative.Detect(noise, cv::Mat(), 150, &rel);
     floored.Detect(noise, cv::Mat(), 150, &abs);
     EXPECT_EQ(rel.size(), 150u) << "seed " << seed;
-    EXPECT_EQ(abs.size(), 0u) << "seed " << seed;
+    noise_corners += abs.size();
 
     // The same noise on a texture: the floor keeps (nearly) the same corners.
     cv::Mat textured;
@@ -112,9 +114,15 @@ TEST(ShiTomasiDetector, AbsoluteFloorRejectsPureNoiseButKeepsTexture) {
     relative.Detect(textured, cv::Mat(), 150, &rel);
     floored.Detect(textured, cv::Mat(), 150, &abs);
     EXPECT_GE(rel.size(), 100u);
+    // Measured 150 of 150 and overlap 1.0 for noise seeds 1-200.
     EXPECT_GE(abs.size(), 0.95 * rel.size()) << "seed " << seed;
     EXPECT_GE(Overlap(abs, rel), 0.9) << "seed " << seed;
   }
+  // The floor sits in the far tail of the noise's min-eigenvalue over 361k pixels: seeds 1-3 give
+  // none, but 16 of noise seeds 1-200 gave 1 (one gave 2), 0.085 per image. "None in each of 3"
+  // failed for 8% of seeds per image; the sum over the 3 (Poisson, mean 0.26) exceeds 3 with
+  // p = 2e-4, against the 450 the relative threshold takes.
+  EXPECT_LE(noise_corners, 3u);
 }
 
 TEST(ShiTomasiDetector, FloorIsInGreyLevelsPerPixelOfTheFloorImage) {

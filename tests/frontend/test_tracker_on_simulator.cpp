@@ -39,6 +39,14 @@ void Print(const TrackingStats& s) {
 
 constexpr double kSeconds = 3.0;  // 61 frames at 20 Hz
 
+// Suite seed 1, deterministic (the images' noise is seeded): measured rich_handheld 150.0
+// features/frame, 8305 checked, median 0.078 px, p95 0.29 px, 0.55% outliers, track length 12.2;
+// lowtex_corridor 66.5 features/frame, track length 4.1 (0.34 of rich), 12.4% outliers; DIFT
+// variants 59.4-63.1 features/frame (>= 0.89 of baseline), median <= 0.161 px.
+// Suite seeds 2-5 (checked once; a seed redraws trajectories and textures, not only noise):
+// seeds 3 and 5 pass (rich features/frame down to 137.9, 1.15x; median <= 0.100 px, p95 <= 0.49
+// px, outliers <= 1.9%); seed 4 fails low/rich track length (3.6 vs 6.6: 0.55 > 0.5), and seed 2's
+// rich_handheld breaks in its first 3 s (track length 2.2, p95 53 px, 12.8% outliers; reported).
 TEST(TrackerOnSimulator, RichVsLowTextureAccuracyTrackLengthsAndDift) {
   const TrackingStats rich = RunPrefix("rich_handheld", kSeconds, {{"baseline"}}).stats[0];
   Print(rich);
