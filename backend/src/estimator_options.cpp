@@ -66,10 +66,16 @@ void EstimatorOptions::Validate() const {
   Positive(max_position_jump_m, "EstimatorOptions.max_position_jump_m");
   Positive(max_velocity_jump_mps, "EstimatorOptions.max_velocity_jump_mps");
   Positive(max_rotation_jump_deg, "EstimatorOptions.max_rotation_jump_deg");
+  Require(min_features_for_outlier_check >= 1, "EstimatorOptions.min_features_for_outlier_check",
+          min_features_for_outlier_check, "must be >= 1");
   Require(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0,
           "EstimatorOptions.max_outlier_fraction", max_outlier_fraction, "must be in (0, 1]");
   Require(std::isfinite(max_bridge_s) && max_bridge_s >= 0.0, "EstimatorOptions.max_bridge_s",
           max_bridge_s, "must be finite and >= 0");
+  Positive(bridge_velocity_sigma_mps, "EstimatorOptions.bridge_velocity_sigma_mps");
+  Require(std::isfinite(bridge_velocity_sigma_growth) && bridge_velocity_sigma_growth >= 0.0,
+          "EstimatorOptions.bridge_velocity_sigma_growth", bridge_velocity_sigma_growth,
+          "must be finite and >= 0");
 }
 
 }  // namespace mdevio::backend

@@ -19,6 +19,8 @@
 namespace mdevio::backend {
 namespace {
 
+constexpr int64_t kInitAttemptPeriodNs = 100'000'000;  // 0.1 s between attempts (VINS-Mono)
+
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -206,7 +208,7 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
     const int outliers = RemoveOutliers(&in_problem);
     std::string failure = DetectFailure(predicted, decision.tracked);
     // The solution no longer explains most of the image: the state is wrong.
-    if (failure.empty() && in_problem >= options_.min_tracked_features &&
+    if (failure.empty() && in_problem >= options_.min_features_for_outlier_check &&
         outliers > options_.max_outlier_fraction * in_problem)
       failure = std::to_string(outliers) + " of " + std::to_string(in_problem) +
                 " features became outliers after the solve (> max_outlier_fraction)";
@@ -239,10 +241,16 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
 }
 
 void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
-  // As VINS-Mono: at most one attempt per 0.1 s of sequence.
-  if (last_init_attempt_ns_ != 0 && window_.back()->t_ns - last_init_attempt_ns_ < 100000000)
+  // As VINS-Mono: at most one attempt per kInitAttemptPeriodNs of sequence.
+  if (last_init_attempt_ns_ != 0 &&
+      window_.back()->t_ns - last_init_attempt_ns_ < kInitAttemptPeriodNs)
     return;
   last_init_attempt_ns_ = window_.back()->t_ns;
+  if (options_.reinit_from_bridge && window_.front()->bridged && InitializeFromBridge(out))
+    return;
+  std::vector<double> bridged_speeds;
+  if (window_.front()->bridged)
+    for (const auto& f : window_) bridged_speeds.push_back(f->bridged->v_w.norm());
   std::vector<InitFrame> frames;
   for (const auto& f : window_) {
     InitFrame in;
@@ -267,6 +275,7 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
   if (window_.front()->bridged) {
     AlignToBridge(&points_w);
     out->world_bridged = true;
+    out->reinit_scale_ratio = ScaleRatioToBridge(bridged_speeds);
   }
   bridge_.reset();
   for (auto& f : window_) f->bridged.reset();
@@ -297,6 +306,57 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
   Solve(options_.max_num_iterations, true, out);
   int in_problem = 0;
   RemoveOutliers(&in_problem);
+}
+
+bool SlidingWindowEstimator::InitializeFromBridge(EstimatorFrameOutput* out) {
+  std::vector<double> bridged_speeds;
+  for (auto& f : window_) {
+    SetState(*f->bridged, f.get());
+    bridged_speeds.push_back(f->bridged->v_w.norm());
+  }
+  for (size_t k = 1; k < window_.size(); ++k) {
+    const ImuState s = StateOf(*window_[k - 1]);
+    window_[k]->imu->Repropagate(s.ba, s.bg);
+  }
+  for (auto& [id, feat] : features_.features()) {
+    feat.has_depth = false;
+    feat.in_problem = false;
+    for (auto& o : feat.observations) o.residual = nullptr;
+  }
+  const int triangulated = features_.Triangulate(CameraPosesOfWindow());
+  if (triangulated < options_.min_features_for_outlier_check) {
+    out->init_failure_reason = "bridged re-initialization: " + std::to_string(triangulated) +
+                               " features triangulated from the bridged poses, need " +
+                               std::to_string(options_.min_features_for_outlier_check);
+    for (auto& [id, feat] : features_.features()) feat.has_depth = false;
+    return false;
+  }
+  const double age_s = (window_.front()->t_ns - bridge_start_ns_) * 1e-9;
+  const double velocity_sigma =
+      options_.bridge_velocity_sigma_mps + options_.bridge_velocity_sigma_growth * age_s;
+  bridge_.reset();
+  for (auto& f : window_) f->bridged.reset();
+  initialized_ = true;
+  ++num_initializations_;
+  out->just_initialized = true;
+  out->world_bridged = true;
+  out->initialized_from_bridge = true;
+  BuildProblem(velocity_sigma);
+  Solve(options_.max_num_iterations, true, out);
+  int in_problem = 0;
+  RemoveOutliers(&in_problem);
+  out->reinit_scale_ratio = ScaleRatioToBridge(bridged_speeds);
+  return true;
+}
+
+double SlidingWindowEstimator::ScaleRatioToBridge(const std::vector<double>& bridged_speeds) const {
+  if (bridged_speeds.size() != window_.size()) return 0.0;
+  double bridged = 0.0, now = 0.0;
+  for (size_t k = 0; k < window_.size(); ++k) {
+    bridged += bridged_speeds[k];
+    now += StateOf(*window_[k]).v_w.norm();
+  }
+  return bridged > 0.05 * window_.size() ? now / bridged : 0.0;
 }
 
 void SlidingWindowEstimator::PropagateBridge(int64_t t_ns) {
@@ -346,7 +406,7 @@ void SlidingWindowEstimator::ResetState() {
   td_[0] = options_.td_s;
 }
 
-void SlidingWindowEstimator::BuildProblem() {
+void SlidingWindowEstimator::BuildProblem(double velocity_sigma) {
   ceres::Problem::Options po;
   // Fast removal keeps each block's residuals in a hash set, and RemoveParameterBlock then
   // removes them in hash (address) order, which reorders the program and so the sums of
@@ -370,7 +430,7 @@ void SlidingWindowEstimator::BuildProblem() {
     AddFrameToProblem(f.get(), prev);
     prev = f.get();
   }
-  AddGaugePrior(window_.front().get());
+  AddGaugePrior(window_.front().get(), velocity_sigma);
   AddVisualResiduals();
 }
 
@@ -383,7 +443,7 @@ void SlidingWindowEstimator::AddFrameToProblem(Frame* frame, Frame* previous) {
                                previous->speed_bias, frame->pose, frame->speed_bias);
 }
 
-void SlidingWindowEstimator::AddGaugePrior(Frame* frame) {
+void SlidingWindowEstimator::AddGaugePrior(Frame* frame, double velocity_sigma) {
   // Position and yaw of the first frame are unobservable; pin them with a
   // stiff linear prior (1 mm, 1 mrad) that later marginalization absorbs.
   const double w = 1e3;
@@ -408,10 +468,13 @@ void SlidingWindowEstimator::AddGaugePrior(Frame* frame) {
   bias.names = {"initial_bias"};
   bias.charts = {BlockChart::Euclidean(9)};
   bias.x0 = {Eigen::Map<const Eigen::VectorXd>(frame->speed_bias, 9)};
-  bias.J = Eigen::MatrixXd::Zero(6, 9);
+  // After a bridged re-initialization the velocity is known too: it carries the scale.
+  const int v_rows = velocity_sigma > 0.0 ? 3 : 0;
+  bias.J = Eigen::MatrixXd::Zero(6 + v_rows, 9);
   bias.J.block<3, 3>(0, 3).diagonal().setConstant(1.0 / options_.initial_accel_bias_sigma);
   bias.J.block<3, 3>(3, 6).diagonal().setConstant(1.0 / options_.initial_gyro_bias_sigma);
-  bias.r = Eigen::VectorXd::Zero(6);
+  if (v_rows > 0) bias.J.block<3, 3>(6, 0).diagonal().setConstant(1.0 / velocity_sigma);
+  bias.r = Eigen::VectorXd::Zero(6 + v_rows);
   priors_.push_back(problem_->AddResidualBlock(new MarginalizationPriorFactor(bias), nullptr,
                                                frame->speed_bias));
 }
@@ -531,9 +594,6 @@ std::string SlidingWindowEstimator::DetectFailure(const ImuState& predicted, int
   if (!s.p_w_b.allFinite() || !s.q_w_b.coeffs().allFinite() || !s.v_w.allFinite() ||
       !s.ba.allFinite() || !s.bg.allFinite())
     os << "the newest state is not finite";
-  else if (tracked < options_.min_tracked_features)
-    os << "only " << tracked << " tracked features (min_tracked_features "
-       << options_.min_tracked_features << ")";
   else if (s.ba.norm() > options_.max_accel_bias)
     os << "accelerometer bias " << s.ba.norm() << " m/s^2 > max_accel_bias";
   else if (s.bg.norm() > options_.max_gyro_bias)
@@ -548,6 +608,9 @@ std::string SlidingWindowEstimator::DetectFailure(const ImuState& predicted, int
            options_.max_rotation_jump_deg)
     os << "rotation jumped " << predicted.q_w_b.angularDistance(s.q_w_b) * 180.0 / M_PI
        << " deg from the IMU prediction (> max_rotation_jump_deg)";
+  else if (tracked < options_.min_tracked_features)  // opt-in, off by default
+    os << "only " << tracked << " tracked features (min_tracked_features "
+       << options_.min_tracked_features << ")";
   return os.str();
 }
 

@@ -170,6 +170,7 @@ int main(int argc, char** argv) {
     const int64_t imu_first_t = input.imu_samples.front().t_ns;
     int64_t init_t = -1;
     int frames_done = 0, reinit = 0, bridged = 0, skipped_before_imu = 0;
+    std::vector<double> scale_jumps;
     bool imu_ended = false, tracked_any = false;
     double next_progress_s = progress_every_s;
     const Eigen::Matrix3d R_i_c = eo.T_b_c.rotation();
@@ -234,9 +235,17 @@ int main(int argc, char** argv) {
       if (out.initialized) backend_ms.push_back(out.total_ms);
       if (out.just_initialized && init_t < 0) init_t = t_img;
       if (out.just_initialized && tracked_any) {
-        std::printf("[%8.2f s] re-initialized, %s\n", (t_img - first_t) * 1e-9,
-                    out.world_bridged ? "in the previous world frame (IMU bridge)"
-                                      : "in a NEW world frame (gap longer than max_bridge_s)");
+        std::printf("[%8.2f s] re-initialized, %s", (t_img - first_t) * 1e-9,
+                    out.initialized_from_bridge
+                        ? "from the IMU bridge states (previous world frame and scale)"
+                    : out.world_bridged ? "in the previous world frame (IMU bridge)"
+                                        : "in a NEW world frame (gap longer than max_bridge_s)");
+        if (out.reinit_scale_ratio > 0) {
+          std::printf(", scale jump x%.3f (new window speed / bridge speed)",
+                      out.reinit_scale_ratio);
+          scale_jumps.push_back(out.reinit_scale_ratio);
+        }
+        std::printf("\n");
         bridged += out.world_bridged ? 1 : 0;
       }
       if (out.solve_failed)
@@ -281,6 +290,13 @@ int main(int argc, char** argv) {
     else
       std::printf("  never initialized\n");
     std::printf("  re-initializations: %d (%d in the previous world frame)\n", reinit, bridged);
+    if (!scale_jumps.empty()) {
+      double worst = 1.0;
+      for (double r : scale_jumps)
+        if (std::abs(std::log(r)) > std::abs(std::log(worst))) worst = r;
+      std::printf("  scale jump at re-initialization: worst x%.3f over %zu\n", worst,
+                  scale_jumps.size());
+    }
     std::printf("  failed solves: %d; features dropped before a solve (at or behind a camera): "
                 "%d\n", estimator.num_failed_solves(), estimator.num_features_behind_camera());
     if (eo.estimate_td) std::printf("  time offset td: %.5f s\n", estimator.td_s());

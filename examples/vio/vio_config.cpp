@@ -176,11 +176,20 @@ VioConfig LoadVioConfig(const std::string& file) {
       e.outlier_reprojection_px = Positive(v, file, key);
     } else if (key == "min_tracked_features") {
       e.min_tracked_features = Integer(v, file, key, 0);
+    } else if (key == "min_features_for_outlier_check") {
+      e.min_features_for_outlier_check = Integer(v, file, key, 1);
     } else if (key == "max_abs_td") {
       e.max_abs_td_s = Positive(v, file, key);
     } else if (key == "max_bridge_s") {
       e.max_bridge_s = Number(v, file, key);
       if (e.max_bridge_s < 0) ConfigError(file, key, "must be >= 0 (0: never bridge)");
+    } else if (key == "reinit_from_bridge") {
+      e.reinit_from_bridge = Flag(v, file, key);
+    } else if (key == "bridge_velocity_sigma") {
+      e.bridge_velocity_sigma_mps = Positive(v, file, key);
+    } else if (key == "bridge_velocity_sigma_growth") {
+      e.bridge_velocity_sigma_growth = Number(v, file, key);
+      if (e.bridge_velocity_sigma_growth < 0) ConfigError(file, key, "must be >= 0");
     } else if (key == "init_min_parallax") {
       c.init.min_parallax_px = Positive(v, file, key);
     } else {

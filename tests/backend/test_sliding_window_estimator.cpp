@@ -157,11 +157,10 @@ struct RunStats {
 
 constexpr double kImuRate = 200.0, kFrameRate = 20.0;
 
-// Feeds [0, t_end] to the estimator; `corrupt` may alter IMU samples.
-// `blank(t)` true: the frame at t has no features.
+// Feeds [0, t_end] to the estimator; `corrupt` may alter IMU samples, `edit` the frame at t.
 RunStats RunSequence(SlidingWindowEstimator* est, Scene* scene, double t_end,
                      const std::function<void(double, ImuSample*)>& corrupt = {},
-                     const std::function<bool(double)>& blank = {}) {
+                     const std::function<void(double, FeatureFrame*)>& edit = {}) {
   RunStats st;
   const int n_imu = static_cast<int>(std::round(t_end * kImuRate));
   const int stride = static_cast<int>(kImuRate / kFrameRate);
@@ -178,7 +177,7 @@ RunStats RunSequence(SlidingWindowEstimator* est, Scene* scene, double t_end,
     FrameRecord r;
     r.t = t_frame;
     FeatureFrame frame = scene->Frame(t_frame);
-    if (blank && blank(t_frame)) frame.features.clear();
+    if (edit) edit(t_frame, &frame);
     r.out = est->ProcessFrame(frame);
     const ImuState gt = Scene::State(t_frame);
     r.position_error_m = (r.out.state.p_w_b - gt.p_w_b).norm();
@@ -291,6 +290,44 @@ TEST(SlidingWindowEstimator, DetectsAnInjectedImuJumpAndRecovers) {
               reason.c_str(), st.max_position_error_m);
 }
 
+// A thin moment is not a divergence: 1 s with 3 tracked features, then 0.3 s with none. The
+// estimator keeps going on the IMU and what it tracks; no failure, no re-initialization. With
+// the opt-in min_tracked_features check the same input resets.
+TEST(SlidingWindowEstimator, KeepsGoingThroughAThinStretch) {
+  auto thin = [](double t, FeatureFrame* f) {
+    if (t > 1.99 && t < 3.0 && f->features.size() > 3) f->features.resize(3);
+    if (t > 3.49 && t < 3.8) f->features.clear();
+  };
+  auto run = [&](int min_tracked, RunStats* st) {
+    Scene scene;
+    scene.pixel_noise_px = 0.5;
+    EstimatorOptions opt = Options(scene);
+    opt.min_tracked_features = min_tracked;
+    SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
+    *st = RunSequence(&est, &scene, 6.0, {}, thin);
+    const int failures = st->failures;
+    st->Summarize(2.0);  // errors over the thin stretch and after it
+    st->failures = failures;
+    return est.num_initializations();
+  };
+  RunStats st, st_opt_in;
+  const int inits = run(0, &st);
+  const int inits_opt_in = run(10, &st_opt_in);
+  std::printf("thin stretch: %d failures, max |dp| %.4f m, |dtheta| %.3f deg, |dv| %.4f m/s; "
+              "with min_tracked_features 10: %d failures\n", st.failures,
+              st.max_position_error_m, st.max_rotation_error_deg, st.max_velocity_error_mps,
+              st_opt_in.failures);
+  EXPECT_EQ(st.failures, 0);
+  EXPECT_EQ(inits, 1);
+  EXPECT_EQ(st.initialized_frames, 81);  // a pose for every frame from 2 s on
+  // Measured 1.7 cm / 0.19 deg / 2.2 cm/s (1.3 s of near dead reckoning; exact IMU here).
+  EXPECT_LT(st.max_position_error_m, 0.05);
+  EXPECT_LT(st.max_rotation_error_deg, 1.0);
+  EXPECT_LT(st.max_velocity_error_mps, 0.1);
+  EXPECT_GE(st_opt_in.failures, 1);
+  EXPECT_GE(inits_opt_in, 2);
+}
+
 // After a failure, a real initializer builds a new world with its own yaw and origin. The
 // estimator ties it to the old one through the IMU-propagated last good state, so the
 // trajectory continues. Here every re-initialization returns the truth in a world rotated by
@@ -316,8 +353,12 @@ TEST(SlidingWindowEstimator, ReinitializationKeepsTheWorldFrame) {
     };
     EstimatorOptions opt = Options(scene);
     opt.max_bridge_s = max_bridge_s;
+    opt.min_tracked_features = 10;  // opt-in check: makes the blank stretch a failure
+    opt.reinit_from_bridge = false;  // the initializer's new world, aligned to the bridge
     SlidingWindowEstimator est(opt, InitializerOptions{}, init);
-    *st = RunSequence(&est, &scene, 5.0, {}, [](double t) { return t > 1.99 && t < 2.3; });
+    *st = RunSequence(&est, &scene, 5.0, {}, [](double t, FeatureFrame* f) {
+      if (t > 1.99 && t < 2.3) f->features.clear();
+    });
     *bridged = false;
     for (const FrameRecord& r : st->frames) *bridged |= r.out.just_initialized && r.out.world_bridged;
     EXPECT_EQ(est.num_initializations(), 2);
@@ -338,6 +379,58 @@ TEST(SlidingWindowEstimator, ReinitializationKeepsTheWorldFrame) {
   std::printf("re-initialization: bridged max |dp| %.4f m, |dtheta| %.3f deg; fresh world "
               "max |dp| %.2f m\n", with.max_position_error_m, with.max_rotation_error_deg,
               without.max_position_error_m);
+}
+
+// A re-initialization that trusts a fresh visual-inertial initialization takes its scale;
+// here every re-initialization returns the truth scaled by 1.2 (a 20 % scale error, as a short
+// low-texture window can give). From the bridge states, the new window keeps the old scale.
+TEST(SlidingWindowEstimator, ReinitializationFromTheBridgeKeepsTheScale) {
+  Scene scene;
+  scene.pixel_noise_px = 0.5;
+  auto run = [&](bool from_bridge, RunStats* st, double* ratio) {
+    int calls = 0;
+    InitializeFn gt = GroundTruthInit(scene);
+    InitializeFn init = [&](const std::vector<InitFrame>& frames, const Eigen::Isometry3d& T) {
+      InitResult r = gt(frames, T);
+      if (calls++ == 0) return r;
+      const Eigen::Vector3d p0 = r.states.front().p_w_b;
+      for (ImuState& s : r.states) {
+        s.p_w_b = p0 + 1.2 * (s.p_w_b - p0);
+        s.v_w *= 1.2;
+      }
+      for (auto& [id, p] : r.points_w) p = p0 + 1.2 * (p - p0);
+      return r;
+    };
+    EstimatorOptions opt = Options(scene);
+    opt.min_tracked_features = 10;  // opt-in check: makes the blank stretch a failure
+    opt.reinit_from_bridge = from_bridge;
+    SlidingWindowEstimator est(opt, InitializerOptions{}, init);
+    *st = RunSequence(&est, &scene, 5.0, {}, [](double t, FeatureFrame* f) {
+      if (t > 1.99 && t < 2.3) f->features.clear();
+    });
+    *ratio = 0;
+    for (const FrameRecord& r : st->frames)
+      if (r.out.just_initialized && r.out.world_bridged) *ratio = r.out.reinit_scale_ratio;
+    EXPECT_EQ(est.num_initializations(), 2);
+    st->Summarize(2.3);  // from the re-initialization on
+  };
+  RunStats bridge, fresh;
+  double ratio_bridge = 0, ratio_fresh = 0;
+  run(true, &bridge, &ratio_bridge);
+  run(false, &fresh, &ratio_fresh);
+  std::printf("re-initialization scale: from the bridge x%.4f, max |dp| %.4f m, |dv| %.4f m/s; "
+              "from the initializer x%.4f, max |dp| %.4f m, |dv| %.4f m/s\n", ratio_bridge,
+              bridge.max_position_error_m, bridge.max_velocity_error_mps, ratio_fresh,
+              fresh.max_position_error_m, fresh.max_velocity_error_mps);
+  // Measured x0.966 after the first solve (the 0.3 s of dead reckoning is not exact: the
+  // bridge starts from the IMU prediction of the failed frame) against the initializer's x1.20.
+  // This scene's strong wobble makes scale observable within one window, so the estimator
+  // then corrects the initializer's error (2.6 cm, 5 cm/s worst after the re-initialization);
+  // on weakly excited motion (a ground robot) such a jump persists.
+  EXPECT_NEAR(ratio_bridge, 1.0, 0.05);
+  EXPECT_NEAR(ratio_fresh, 1.2, 0.02);
+  EXPECT_LT(bridge.max_position_error_m, 0.05);  // measured 2.8 cm
+  EXPECT_LT(bridge.max_velocity_error_mps, 0.1);  // measured 3.6 cm/s
 }
 
 // The camera clock lags the IMU by 15 ms; started from td = 0, the estimate converges to it.

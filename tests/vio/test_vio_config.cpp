@@ -62,7 +62,13 @@ min_dist: 25
 keyframe_parallax: 12.0
 max_solver_time: 0.03
 max_num_iterations: 6
+realtime: 1
 max_bridge_s: 3
+min_tracked_features: 5
+min_features_for_outlier_check: 15
+reinit_from_bridge: 0
+bridge_velocity_sigma: 0.2
+bridge_velocity_sigma_growth: 0.3
 )");
   const VioConfig c = LoadVioConfig(path);
   ASSERT_TRUE(c.camera.has_value());
@@ -86,6 +92,12 @@ max_bridge_s: 3
   EXPECT_DOUBLE_EQ(c.estimator.max_solver_time_s, 0.03);
   EXPECT_EQ(c.estimator.max_num_iterations, 6);
   EXPECT_DOUBLE_EQ(c.estimator.max_bridge_s, 3.0);
+  EXPECT_TRUE(c.estimator.realtime);
+  EXPECT_EQ(c.estimator.min_tracked_features, 5);
+  EXPECT_EQ(c.estimator.min_features_for_outlier_check, 15);
+  EXPECT_FALSE(c.estimator.reinit_from_bridge);
+  EXPECT_DOUBLE_EQ(c.estimator.bridge_velocity_sigma_mps, 0.2);
+  EXPECT_DOUBLE_EQ(c.estimator.bridge_velocity_sigma_growth, 0.3);
 }
 
 TEST(VioConfig, TheShippedConfigurationsLoad) {
@@ -93,6 +105,7 @@ TEST(VioConfig, TheShippedConfigurationsLoad) {
     const VioConfig c = LoadVioConfig(std::string(MDEVIO_SOURCE_DIR) + f);
     EXPECT_EQ(c.tracker.max_features, 150) << f;
     EXPECT_EQ(c.estimator.window_size, 10) << f;
+    EXPECT_FALSE(c.estimator.realtime) << f;  // offline runs repeat bit for bit
   }
 }
 
@@ -115,6 +128,10 @@ TEST(VioConfig, BadFilesAndValuesNameTheFileAndKey) {
   ExpectError("estimate_td: 3\n", "'estimate_td'");
   ExpectError("td: 0.5\n", "'td'");
   ExpectError("max_bridge_s: -1\n", "'max_bridge_s'");
+  ExpectError("realtime: 2\n", "'realtime'");
+  ExpectError("min_features_for_outlier_check: 0\n", "'min_features_for_outlier_check'");
+  ExpectError("bridge_velocity_sigma: 0\n", "'bridge_velocity_sigma'");
+  ExpectError("bridge_velocity_sigma_growth: -1\n", "'bridge_velocity_sigma_growth'");
   ExpectError("linear_solver: CHOLESKY\n", "'linear_solver'");
   ExpectError("model_type: FISHEYE\n", "'model_type'");
   ExpectError("extrinsicRotation: {data: [1, 0, 0, 0, 1, 0, 0, 0, 2]}\n"

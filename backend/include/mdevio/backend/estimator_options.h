@@ -70,21 +70,37 @@ struct EstimatorOptions {
   // exceeds this (px at focal_length_px) after a solve is removed.
   double outlier_reprojection_px = 3.0;
 
-  // Failure detection after each solve (VINS-Mono's checks): re-initialize when
-  // the newest frame tracks fewer features than this, or an estimate jumps.
-  int min_tracked_features = 10;
+  // Failure detection after each solve: a failure means evidence of divergence, not a thin
+  // moment. With few tracked features the estimator keeps going on the IMU and what it still
+  // tracks while the frontend refills (docs/backend.md, "Failure detection").
+  // Divergence: a non-finite state, a bias beyond its bound, the newest state jumping away
+  // from the IMU prediction, or a solve after which most features stop fitting.
   double max_accel_bias = 2.5;       // m/s^2, norm
   double max_gyro_bias = 1.0;        // rad/s, norm
   double max_position_jump_m = 5.0;  // newest frame, solution vs IMU prediction
   double max_velocity_jump_mps = 5.0;
   double max_rotation_jump_deg = 50.0;
   double max_outlier_fraction = 0.5;  // of the window's features, removed in one solve
+  int min_features_for_outlier_check = 20;  // fewer in the problem: too few to judge the fit
+  // Opt-in: also fail when the newest frame tracks fewer features than this (0: off, as
+  // VINS-Mono upstream, whose equivalent check is disabled).
+  int min_tracked_features = 0;
 
   // After a failure, the last good state is carried forward by the IMU alone until the
   // estimator re-initializes, and the new world frame is tied to it (yaw and position), so
   // the trajectory continues instead of restarting at the origin. A gap longer than this
   // (dead reckoning drifts quadratically) starts a fresh world frame instead.
   double max_bridge_s = 10.0;
+  // Re-initialize from the bridge: while it is valid, the new window starts from the
+  // IMU-propagated states (velocity, gravity direction, biases) instead of a fresh
+  // visual-inertial initialization, features are triangulated from those poses, and the first
+  // solve holds the oldest frame's velocity to the bridge (1 sigma: bridge_velocity_sigma_mps
+  // plus bridge_velocity_sigma_growth per second of bridge age), so the scale carries over.
+  // Falls back to the visual-inertial initializer (aligned to the bridge in yaw and position)
+  // when fewer than min_features_for_outlier_check features triangulate.
+  bool reinit_from_bridge = true;
+  double bridge_velocity_sigma_mps = 0.05;
+  double bridge_velocity_sigma_growth = 0.1;  // m/s per s of dead reckoning
 
   void Validate() const;  // throws std::invalid_argument naming the field
 };

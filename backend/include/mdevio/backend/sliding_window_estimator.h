@@ -74,6 +74,11 @@ struct EstimatorFrameOutput {
   // Re-initialized on this frame in the world frame of before the failure (the gap bridged
   // by the IMU, EstimatorOptions::max_bridge_s); false on a fresh world frame.
   bool world_bridged = false;
+  bool initialized_from_bridge = false;  // ... starting from the bridge states themselves
+  // Scale jump at a bridged re-initialization: mean speed of the new window over the mean
+  // speed of the IMU bridge at the same frames (1: the scale carried over; 0: not measured,
+  // no bridge or the bridge below 0.05 m/s).
+  double reinit_scale_ratio = 0.0;
   double td_s = 0.0;                // time offset in use (the estimate, with estimate_td)
   std::string init_failure_reason;  // last initialization attempt, when it failed
   double solve_ms = 0.0, marginalization_ms = 0.0, total_ms = 0.0;
@@ -126,10 +131,16 @@ class SlidingWindowEstimator {
   // Moves the freshly initialized window into the bridged world frame (yaw + translation).
   void AlignToBridge(std::map<int64_t, Eigen::Vector3d>* points_w);
   void ResetState();
-  void BuildProblem();
+  void BuildProblem(double velocity_sigma = 0.0);
   void AddFrameToProblem(Frame* frame, Frame* previous);
   void AddVisualResiduals();
-  void AddGaugePrior(Frame* frame);
+  // velocity_sigma > 0 also holds the frame's velocity (bridged re-initialization).
+  void AddGaugePrior(Frame* frame, double velocity_sigma = 0.0);
+  // Re-initialization from the IMU bridge (EstimatorOptions::reinit_from_bridge); false when
+  // too few features triangulate from the bridged poses.
+  bool InitializeFromBridge(EstimatorFrameOutput* out);
+  // Mean speed of the window over the mean bridged speed (EstimatorFrameOutput).
+  double ScaleRatioToBridge(const std::vector<double>& bridged_speeds) const;
   // Drops the features whose residuals cannot be evaluated, then solves; the wall-clock cap
   // applies only with EstimatorOptions::realtime and cap_time.
   void Solve(int max_iterations, bool cap_time, EstimatorFrameOutput* out);
