@@ -96,6 +96,8 @@ TEST(EstimateRelativePose, TooFewCommonFeatures) {
 // similarity to the truth is the SfM gauge (camera l, unit = baseline l -> newest):
 // positions agree to 1% of the path length (measured <= 0.5%), orientations to
 // 0.2 deg (measured <= 0.07 deg), and a free Umeyama Sim(3) fit finds the same scale.
+// Seeds 1-10: positions <= 0.63% (1.6x), rotations <= 0.068 deg, point RMS <= 1.9% (1.6x),
+// point max <= 0.123 (1.6x), BA RMS <= 0.648 px; seeds 1-4: 0.41%, 0.068 deg, 1.9%, 0.123.
 TEST(InitialSfm, RecoversPosesUpToSimilarity) {
   for (unsigned seed = 1; seed <= 4; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -183,14 +185,20 @@ TEST(InitialSfm, ToleratesOutlierTracks) {
   ASSERT_TRUE(sfm.success) << sfm.failure_reason;
   const Eigen::Isometry3d T_c0_w = sc.T_w_c[0].inverse();
   const double baseline = (sc.T_w_c[N - 1].translation() - sc.T_w_c[0].translation()).norm();
-  double max_pos_err = 0.0, max_rot_err = 0.0;
+  double max_pos_err = 0.0, max_rot_err = 0.0, path = 0.0;
   for (int k = 0; k < N; ++k) {
     const Eigen::Isometry3d T_true = T_c0_w * sc.T_w_c[k];
+    if (k > 0) path += (sc.T_w_c[k].translation() - sc.T_w_c[k - 1].translation()).norm();
     max_pos_err = std::max(max_pos_err,
                            (baseline * sfm.T_l_c[k].translation() - T_true.translation()).norm());
     max_rot_err = std::max(max_rot_err, RotationErrorDeg(sfm.T_l_c[k].linear(), T_true.linear()));
   }
-  EXPECT_LT(max_pos_err, 0.01);  // m, on a ~1 m path
+  // As accurate as without outliers: the same bound relative to the path as above (it was
+  // 0.01 m "on a ~1 m path", but the path is 1.0-1.7 m over seeds). Measured 5.9 mm = 0.56%,
+  // 0.058 deg. 30 draws (scenario and jump seeds): <= 0.88% and 0.112 deg, except one at 2.55%
+  // (26 mm, 0.18 deg, BA RMS 0.69 px): the rejected points' Huber pull stays in the poses, as
+  // the bundle adjustment is not re-solved without them (reported).
+  EXPECT_LT(max_pos_err / path, 0.01) << "max position error " << max_pos_err << " m";
   EXPECT_LT(max_rot_err, 0.2);
   int kept_corrupted = 0;
   for (const int64_t id : corrupted) kept_corrupted += static_cast<int>(sfm.points_l.count(id));

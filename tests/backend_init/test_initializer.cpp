@@ -44,6 +44,9 @@ TEST(VisualInertialInitializer, RecoversScaleAndGravityOverSeeds) {
     ASSERT_GE(l, 0);
     ASSERT_LT(l, N - 1);
 
+    // Measured, seeds 1-5 (worst: seed 4): scale 2.56% (2.0x), gravity and tilt 0.40 deg (2.5x),
+    // bg 2.0e-3 (1.5x), position 2.1% of the path (2.3x), velocity 0.044 m/s (2.3x), IMU
+    // prediction < 0.1 mm, median point error 1.5% (3.4x). Seeds 6-10: better on every one.
     // Scale: the SfM unit is the camera baseline l -> newest.
     const double scale_true =
         (sc.T_w_c[N - 1].translation() - sc.T_w_c[l].translation()).norm();
@@ -121,7 +124,8 @@ TEST(VisualInertialInitializer, RecoversScaleAndGravityOverSeeds) {
 
 // Without the joint refinement the linear alignment alone is used: still a
 // success, with looser accuracy (SfM noise enters through second differences;
-// measured <= 5.0% scale and <= 0.96 deg gravity over these seeds).
+// measured <= 5.0% scale and <= 0.96 deg gravity and tilt over these seeds, all at seed 4, 1.6x;
+// seeds 6-10: <= 2.1% and 0.36 deg).
 TEST(VisualInertialInitializer, LinearAlignmentOnly) {
   InitializerOptions opt;
   opt.refine_visual_inertial = false;

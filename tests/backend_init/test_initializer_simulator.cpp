@@ -100,6 +100,11 @@ TEST(VisualInertialInitializerSimulator, RichHandheldWindows) {
         sim_frames[l].T_w_c.linear().transpose() * Eigen::Vector3d(0, 0, -9.81);
     const double scale_err = std::abs(r.scale / scale_true - 1.0);
     const double g_err = AngleDeg(r.gravity_in_c0, g_cl_true);
+    // Measured (windows @20 / @40): scale 2.02% / 0.81%, gravity 0.52 / 0.46 deg, tilt 0.52 /
+    // 0.49 deg. Pixel-noise seeds 1-10: worst 2.0%, 0.54 deg; IMU-noise seeds 100-119 (the
+    // scenario's imu.seed): worst 2.9% (1.7x), 0.54 deg (1.8x), tilt 0.58 deg (1.7x). Other
+    // suite seeds redraw the trajectory and are another test: seeds 2 and 4 leave the
+    // first frame's landmarks (0 in common), 3 and 5 reach 6.3% scale and 1.4 deg.
     EXPECT_LT(scale_err, 0.05);
     EXPECT_LT(g_err, 1.0);
     double max_tilt = 0.0;

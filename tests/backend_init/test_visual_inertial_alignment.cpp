@@ -56,7 +56,8 @@ TEST(EstimateGyroBias, ExactImuGivesTheBias) {
 }
 
 // With EuRoC white noise, the bias from 9 intervals of 0.1 s has a standard
-// deviation of about gyr_n / sqrt(0.9 s) = 1.8e-4 rad/s per axis.
+// deviation of about gyr_n / sqrt(0.9 s) = 1.8e-4 rad/s per axis, so 1e-3 on the norm is
+// 5.5 sigma of a chi(3). Measured 0.9e-4-3.6e-4 over seeds 1-5; seeds 1-10: worst 3.6e-4.
 TEST(EstimateGyroBias, NoisyImuWithinTolerance) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     ScenarioOptions so;
@@ -81,6 +82,8 @@ TEST(AlignVisualInertial, RecoversScaleGravityVelocity) {
     ASSERT_TRUE(r.success) << r.failure_reason;
     const Eigen::Matrix3d R_c0_w = sc.T_w_c[0].linear().transpose();
     const Eigen::Vector3d g_c0_true = R_c0_w * sc.noise.gravity_w;
+    // Measured over seeds 1-5 (and 1-10): scale <= 0.145%, gravity <= 0.040 deg, |g| linear
+    // within 0.006 (0.006), bg <= 3.6e-4, velocity <= 0.0033 m/s, residual <= 5e-5.
     EXPECT_LT(std::abs(r.scale / unit_m - 1.0), 0.01) << r.scale;
     EXPECT_LT(test::AngleDeg(r.gravity_c0, g_c0_true), 0.5);
     EXPECT_NEAR(r.gravity_c0.norm(), 9.81, 1e-9);
