@@ -52,6 +52,8 @@ void EstimatorOptions::Validate() const {
   Positive(initial_accel_bias_sigma, "EstimatorOptions.initial_accel_bias_sigma");
   Positive(initial_gyro_bias_sigma, "EstimatorOptions.initial_gyro_bias_sigma");
   Positive(focal_length_px, "EstimatorOptions.focal_length_px");
+  Positive(extrinsic_prior_sigma_m, "EstimatorOptions.extrinsic_prior_sigma_m");
+  Positive(extrinsic_prior_sigma_deg, "EstimatorOptions.extrinsic_prior_sigma_deg");
   if (!T_b_c.matrix().allFinite())
     throw std::invalid_argument("EstimatorOptions.T_b_c must be finite");
   Require(std::isfinite(td_s), "EstimatorOptions.td_s", td_s, "must be finite");

@@ -418,7 +418,24 @@ void SlidingWindowEstimator::BuildProblem(double velocity_sigma) {
   problem_ = std::make_unique<ceres::Problem>(po);
   priors_.clear();
   problem_->AddParameterBlock(T_b_c_, 7, &pose_manifold_);
-  if (!options_.estimate_extrinsic) problem_->SetParameterBlockConstant(T_b_c_);
+  if (!options_.estimate_extrinsic) {
+    problem_->SetParameterBlockConstant(T_b_c_);
+  } else {
+    // The configured extrinsic and its uncertainty (right chart, as every linear prior here).
+    LinearizedPrior prior;
+    prior.blocks = {T_b_c_};
+    prior.names = {"extrinsic_prior"};
+    prior.charts = {BlockChart::Pose()};
+    double configured[7];
+    SetPose(options_.T_b_c, configured);
+    prior.x0 = {Eigen::Map<const Eigen::VectorXd>(configured, 7)};
+    prior.J = Eigen::MatrixXd::Zero(6, 6);
+    prior.J.block<3, 3>(0, 0).diagonal().setConstant(1.0 / options_.extrinsic_prior_sigma_m);
+    prior.J.block<3, 3>(3, 3).diagonal().setConstant(
+        180.0 / M_PI / options_.extrinsic_prior_sigma_deg);
+    prior.r = Eigen::VectorXd::Zero(6);
+    problem_->AddResidualBlock(new MarginalizationPriorFactor(prior), nullptr, T_b_c_);
+  }
   if (options_.estimate_td) {
     problem_->AddParameterBlock(td_, 1);
     problem_->SetParameterLowerBound(td_, 0, -options_.max_abs_td_s);

@@ -140,6 +140,10 @@ VioConfig LoadVioConfig(const std::string& file) {
       const int x = Integer(v, file, key, 0);
       if (x > 1) ConfigError(file, key, "2 (calibrate from scratch) is not supported; use 0 or 1");
       e.estimate_extrinsic = x == 1;
+    } else if (key == "extrinsic_prior_sigma_m") {
+      e.extrinsic_prior_sigma_m = Positive(v, file, key);
+    } else if (key == "extrinsic_prior_sigma_deg") {
+      e.extrinsic_prior_sigma_deg = Positive(v, file, key);
     } else if (key == "estimate_td") {
       e.estimate_td = Flag(v, file, key);
     } else if (key == "td") {

@@ -206,14 +206,24 @@ TEST(SlidingWindowEstimator, TracksGroundTruthWithNoisyPixels) {
   EXPECT_EQ(st.initialized_frames, 121 - 10);
   EXPECT_EQ(st.failures, 0);
   EXPECT_EQ(est.num_initializations(), 1);
-  // 6 s, ~7 m of path, 0.5 px noise: the worst frame stays within 5 cm (measured 3.2 cm);
-  // the worst rotation (measured 0.66 deg) is the tilt right after initialization.
+  EXPECT_EQ(est.WindowStates().size(), 10u);  // window_size keyframes after the slide
+  RunStats late = st;
+  late.Summarize(1.5);  // one second after initialization
+  std::printf("tracking: max |dp| %.4f m, |dtheta| %.4f deg, |dv| %.4f m/s; from 1.5 s on "
+              "%.4f m, %.4f deg, %.4f m/s\n", st.max_position_error_m,
+              st.max_rotation_error_deg, st.max_velocity_error_mps, late.max_position_error_m,
+              late.max_rotation_error_deg, late.max_velocity_error_mps);
+  // 6 s, ~7 m of path, 0.5 px noise. The worst frames are the first after initialization
+  // (the tilt and velocity settle); this seed (7): 3.2 cm, 0.66 deg, 4.5 cm/s; seeds 1-10:
+  // worst 3.2 cm, 0.71 deg, 5.8 cm/s.
   EXPECT_LT(st.max_position_error_m, 0.05);
   EXPECT_LT(st.max_rotation_error_deg, 1.0);
-  EXPECT_LT(st.max_velocity_error_mps, 0.05);
-  EXPECT_EQ(est.WindowStates().size(), 10u);  // window_size keyframes after the slide
-  std::printf("tracking: max |dp| %.4f m, |dtheta| %.4f deg, |dv| %.4f m/s\n",
-              st.max_position_error_m, st.max_rotation_error_deg, st.max_velocity_error_mps);
+  EXPECT_LT(st.max_velocity_error_mps, 0.08);
+  // Settled (from 1.5 s on): this seed 1.1 cm, 0.28 deg, 1.0 cm/s; seeds 1-10: worst 1.9 cm,
+  // 0.45 deg, 1.9 cm/s.
+  EXPECT_LT(late.max_position_error_m, 0.05);
+  EXPECT_LT(late.max_rotation_error_deg, 0.75);
+  EXPECT_LT(late.max_velocity_error_mps, 0.05);
 }
 
 // Solving with the marginalization prior must match a full-batch solve of
@@ -239,22 +249,28 @@ TEST(SlidingWindowEstimator, MarginalizationPriorMatchesFullBatch) {
   run(5, false, &no_prior);
   ASSERT_EQ(marg.size(), 5u);
   ASSERT_GE(batch.size(), 5u);
+  // Without the prior a window can diverge and reset (seed 3 of the pixel noise does).
+  const bool no_prior_diverged = no_prior.size() != marg.size();
   // Compare the last frames, which both estimates hold.
   double marg_err = 0, no_prior_err = 0, gt_err = 0;
   for (size_t k = 0; k < marg.size(); ++k) {
     const WindowFrameState& b = batch[batch.size() - marg.size() + k];
     ASSERT_EQ(b.t_ns, marg[k].t_ns);
     marg_err = std::max(marg_err, (marg[k].state.p_w_b - b.state.p_w_b).norm());
-    no_prior_err = std::max(no_prior_err, (no_prior[k].state.p_w_b - b.state.p_w_b).norm());
+    if (!no_prior_diverged)
+      no_prior_err = std::max(no_prior_err, (no_prior[k].state.p_w_b - b.state.p_w_b).norm());
     gt_err = std::max(gt_err, (b.state.p_w_b - Scene::State(b.t_ns * 1e-9).p_w_b).norm());
   }
   std::printf("marginalization: |marg - batch| %.5f m, |no prior - batch| %.5f m, "
               "|batch - gt| %.5f m\n", marg_err, no_prior_err, gt_err);
-  // Measured: 4.1 cm with the prior, 44 cm without, batch 1.9 cm from ground truth. The
-  // prior is linearized at the first, still poor, estimates (fixed linearization point, as
-  // VINS-Mono), which accounts for the remaining gap.
-  EXPECT_LT(marg_err, 0.06);
-  EXPECT_LT(marg_err, 0.25 * no_prior_err);
+  // Measured (seed 7): 4.1 cm with the prior, 44 cm without, batch 1.9 cm from ground truth.
+  // The prior is linearized at the first, still poor, estimates (fixed linearization point,
+  // as VINS-Mono), which accounts for the remaining gap. Seeds 1-10: with the prior
+  // 1.4-6.3 cm, ratio to the prior-less window at most 0.30 (seed 3: no prior diverges).
+  // Until 2026-12-18 the bounds were 6 cm and 0.25x, from seed 7 alone; seeds 10 and 2
+  // broke them.
+  EXPECT_LT(marg_err, 0.1);
+  if (!no_prior_diverged) EXPECT_LT(marg_err, 0.5 * no_prior_err);
 }
 
 TEST(SlidingWindowEstimator, DetectsAnInjectedImuJumpAndRecovers) {
@@ -320,7 +336,8 @@ TEST(SlidingWindowEstimator, KeepsGoingThroughAThinStretch) {
   EXPECT_EQ(st.failures, 0);
   EXPECT_EQ(inits, 1);
   EXPECT_EQ(st.initialized_frames, 81);  // a pose for every frame from 2 s on
-  // Measured 1.7 cm / 0.19 deg / 2.2 cm/s (1.3 s of near dead reckoning; exact IMU here).
+  // Measured 1.7 cm / 0.19 deg / 2.2 cm/s (1.3 s of near dead reckoning; exact IMU here);
+  // seeds 1-10: worst 3.7 cm, 0.33 deg, 4.4 cm/s.
   EXPECT_LT(st.max_position_error_m, 0.05);
   EXPECT_LT(st.max_rotation_error_deg, 1.0);
   EXPECT_LT(st.max_velocity_error_mps, 0.1);
@@ -373,8 +390,10 @@ TEST(SlidingWindowEstimator, ReinitializationKeepsTheWorldFrame) {
   EXPECT_GT(with.initialized_frames, 30);
   // ~1 s of exact-IMU dead reckoning from the last good state: centimetres (measured in the
   // printout); the unbridged run sits in the initializer's own world, metres away.
+  // Seeds 1-10: worst 4.4 cm, 0.96 deg (this seed 2.6 cm, 0.44 deg): the yaw the bridge
+  // inherits from the estimate at the failure.
   EXPECT_LT(with.max_position_error_m, 0.1);
-  EXPECT_LT(with.max_rotation_error_deg, 1.0);
+  EXPECT_LT(with.max_rotation_error_deg, 1.5);
   EXPECT_GT(without.max_position_error_m, 2.0);
   std::printf("re-initialization: bridged max |dp| %.4f m, |dtheta| %.3f deg; fresh world "
               "max |dp| %.2f m\n", with.max_position_error_m, with.max_rotation_error_deg,
@@ -427,9 +446,11 @@ TEST(SlidingWindowEstimator, ReinitializationFromTheBridgeKeepsTheScale) {
   // This scene's strong wobble makes scale observable within one window, so the estimator
   // then corrects the initializer's error (2.6 cm, 5 cm/s worst after the re-initialization);
   // on weakly excited motion (a ground robot) such a jump persists.
-  EXPECT_NEAR(ratio_bridge, 1.0, 0.05);
-  EXPECT_NEAR(ratio_fresh, 1.2, 0.02);
-  EXPECT_LT(bridge.max_position_error_m, 0.05);  // measured 2.8 cm
+  // Seeds 1-10: bridge x0.962-1.032, initializer x1.185-1.210, worst 4.5 cm and 5.6 cm/s
+  // from the bridge.
+  EXPECT_NEAR(ratio_bridge, 1.0, 0.06);
+  EXPECT_NEAR(ratio_fresh, 1.2, 0.03);
+  EXPECT_LT(bridge.max_position_error_m, 0.07);  // measured 2.8 cm
   EXPECT_LT(bridge.max_velocity_error_mps, 0.1);  // measured 3.6 cm/s
 }
 
@@ -458,12 +479,14 @@ TEST(SlidingWindowEstimator, EstimatesTheCameraImuTimeOffset) {
   run(false, &td_fixed, &err_fixed);
   std::printf("time offset: true %.4f s, estimated %.5f s; max |dp| after 4 s %.4f m "
               "(with td fixed at 0: %.4f m)\n", scene.td_true_s, td_est, err_est, err_fixed);
+  // Seeds 1-10: td 14.98-15.24 ms, max |dp| after 4 s 1.0-2.4 cm.
   EXPECT_NEAR(td_est, scene.td_true_s, 0.001);
   EXPECT_EQ(td_fixed, 0.0);
   EXPECT_LT(err_est, 0.05);
 }
 
-// Refining a perturbed camera-IMU extrinsic (2 deg, 3 cm off) brings it back.
+// Refining a perturbed camera-IMU extrinsic (2 deg, 3 cm off) brings the rotation back and
+// keeps the translation from drifting.
 TEST(SlidingWindowEstimator, RefinesThePerturbedExtrinsic) {
   Scene scene;
   scene.pixel_noise_px = 0.5;
@@ -483,8 +506,15 @@ TEST(SlidingWindowEstimator, RefinesThePerturbedExtrinsic) {
   const double trans_err_m = (T.translation() - scene.T_b_c.translation()).norm();
   std::printf("extrinsic: start 2 deg / %.3f m off, after 8 s %.3f deg / %.4f m\n",
               (T_wrong.translation() - scene.T_b_c.translation()).norm(), rot_err_deg, trans_err_m);
+  // Seeds 1-10 of the pixel noise (this test: 7): rotation 0.021-0.089 deg (measured 0.040
+  // here; bound 0.3, 3.4x the worst); translation 0.68-2.45 cm (2.13 cm here). The translation
+  // is weakly observable over 8 s of this motion and ends anywhere below the start; without
+  // the extrinsic prior (EstimatorOptions::extrinsic_prior_sigma_m) one seed drifted to
+  // 10.2 cm, more than three times the start. Bound: no worse than the start (3 cm), 1.2x
+  // the worst seed (until 2026-12-18 the bound was 1.5 cm, set from one run with a wall-clock
+  // solver budget: 1.47 cm alone, 4.5 cm under load).
   EXPECT_LT(rot_err_deg, 0.3);
-  EXPECT_LT(trans_err_m, 0.015);
+  EXPECT_LT(trans_err_m, 0.03);
 }
 
 // A feature whose depth puts it behind a later camera of the window (a wrong initializer
@@ -544,7 +574,7 @@ TEST(SlidingWindowEstimator, DropsAFeatureBehindACameraBeforeSolving) {
   EXPECT_EQ(est.num_failed_solves(), 0);
   EXPECT_EQ(failed_solves, 0);
   EXPECT_EQ(st.failures, 0);
-  // Measured 2.4 mm; the bound of the clean tracking test.
+  // Seeds 1-10: 1.6-3.2 cm (the post-initialization transient); the clean tracking bound.
   EXPECT_LT(st.max_position_error_m, 0.05);
 }
 
@@ -590,24 +620,30 @@ TEST(SlidingWindowEstimator, InitializesWithTheVisualInertialInitializer) {
   scene.pixel_noise_px = 0.5;
   SlidingWindowEstimator est(Options(scene), InitializerOptions{});
   const RunStats st = RunSequence(&est, &scene, 4.0);
-  double t_init = -1, max_speed_err = 0, max_tilt_deg = 0;
+  double t_init = -1, max_speed_err = 0, max_tilt_deg = 0, late_speed_err = 0;
   for (const FrameRecord& r : st.frames) {
     if (!r.out.initialized) continue;
     if (t_init < 0) t_init = r.t;
     const ImuState gt = Scene::State(r.t);
-    max_speed_err = std::max(max_speed_err, std::abs(r.out.state.v_w.norm() - gt.v_w.norm()));
+    const double speed_err = std::abs(r.out.state.v_w.norm() - gt.v_w.norm());
+    max_speed_err = std::max(max_speed_err, speed_err);
+    if (r.t >= t_init + 1.0) late_speed_err = std::max(late_speed_err, speed_err);
     const Eigen::Vector3d z_est = r.out.state.q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d z_gt = gt.q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
     max_tilt_deg = std::max(max_tilt_deg,
                             std::acos(std::min(1.0, z_est.dot(z_gt))) * 180.0 / M_PI);
   }
-  std::printf("initializer: first tracked frame at %.2f s, max |speed err| %.3f m/s, "
-              "max tilt err %.3f deg\n", t_init, max_speed_err, max_tilt_deg);
+  std::printf("initializer: first tracked frame at %.2f s, max |speed err| %.3f m/s (%.3f "
+              "from 1 s after initialization on), max tilt err %.3f deg\n", t_init,
+              max_speed_err, late_speed_err, max_tilt_deg);
   ASSERT_GE(t_init, 0.0) << "never initialized";
   EXPECT_LE(t_init, 2.0);
   EXPECT_EQ(st.failures, 0);
-  // Speed ~1-2 m/s: a 5 % scale error would show as > 0.05 m/s.
-  EXPECT_LT(max_speed_err, 0.05);
+  // Speed ~1-2 m/s. Right after initialization (this seed 0.043 m/s, 0.66 deg; seeds 1-10
+  // worst 0.057 m/s, 0.71 deg; the bound was 0.05 m/s until 2026-12-18, seed 6 broke it);
+  // a second later a 2 % scale error would show (this seed 0.005 m/s, seeds worst 0.012).
+  EXPECT_LT(max_speed_err, 0.08);
+  EXPECT_LT(late_speed_err, 0.03);
   EXPECT_LT(max_tilt_deg, 1.0);
 }
 

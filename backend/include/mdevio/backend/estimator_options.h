@@ -60,6 +60,11 @@ struct EstimatorOptions {
   // Camera-IMU calibration.
   Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();
   bool estimate_extrinsic = false;
+  // With estimate_extrinsic: the configured T_b_c's uncertainty, 1 sigma, as a prior that
+  // stays in the problem (a calibration without one drifts along its weakly observable
+  // directions, the translation above all).
+  double extrinsic_prior_sigma_m = 0.05;
+  double extrinsic_prior_sigma_deg = 3.0;
   // Time offset: IMU time = image time + td. With estimate_td, td_s is the initial value and
   // the reprojection residuals carry td as a state (reprojection_td_factor.h).
   double td_s = 0.0;
