@@ -257,16 +257,16 @@ write_table() {
     for seq in $only; do
       for seed in $seeds; do
         local dir="$out/${seq}_s${seed}"
-        [[ -d "$dir" ]] || continue
+        [[ -f "$dir/rc" ]] || continue   # not run yet, or still running
         local path dur first poses cov fr ate scale est wall cpu ratio
         path=$(awk '{ if (n++) d += sqrt(($2-x)^2 + ($3-y)^2 + ($4-z)^2); x=$2; y=$3; z=$4 }
                     END { printf "%.1f", d }' "$dir/gt.txt" 2>/dev/null || echo 0)
         dur=$(awk 'NR == 1 { a = $1 } { b = $1 } END { printf "%.3f", b - a }' "$dir/gt.txt" 2>/dev/null || echo 0)
         first=$(awk 'NR == FNR { if (!g) g = $1; next } { printf "%.2f", $1 - g; exit }' \
                 "$dir/gt.txt" "$dir/traj.txt" 2>/dev/null || true)
-        poses=$(sed -n 's/.* poses \([0-9]*\), failures.*/\1/p' "$dir/vins.log" 2>/dev/null)
-        fr=$(sed -n 's/.*failures \([0-9]*\), restarts \([0-9]*\).*/\1 \/ \2/p' "$dir/vins.log" 2>/dev/null)
-        est=$(sed -n 's/.*mean estimator \([0-9.]*\) ms.*/\1/p' "$dir/vins.log" 2>/dev/null)
+        poses=$(sed -n 's/.* poses \([0-9]*\), failures.*/\1/p' "$dir/vins.log" 2>/dev/null || true)
+        fr=$(sed -n 's/.*failures \([0-9]*\), restarts \([0-9]*\).*/\1 \/ \2/p' "$dir/vins.log" 2>/dev/null || true)
+        est=$(sed -n 's/.*mean estimator \([0-9.]*\) ms.*/\1/p' "$dir/vins.log" 2>/dev/null || true)
         wall=""; cpu=""; ratio=""
         if [[ -s "$dir/time.txt" ]]; then
           read -r wall u s _ < <(tail -n 1 "$dir/time.txt")
