@@ -115,7 +115,8 @@ TEST(ImuSimulator, NoiseIsDiscretizedFromContinuousDensities) {
     }
   }
   // 3 * 40000 samples per statistic: the relative std of a sample std is ~1/sqrt(2 * 120000)
-  // = 0.2 %, so 2 % is > 9 sigma yet catches a wrong sqrt(dt) (a factor 14).
+  // = 0.2 %, so 2 % is > 9 sigma yet catches a wrong sqrt(dt) (a factor 14). Measured (seed 3):
+  // within 0.18 %; seeds 1003-30003: within 0.50 % (4x).
   EXPECT_NEAR(std::sqrt(sa / (3 * n)), o.acc_n / std::sqrt(dt), 0.02 * o.acc_n / std::sqrt(dt));
   EXPECT_NEAR(std::sqrt(sg / (3 * n)), o.gyr_n / std::sqrt(dt), 0.02 * o.gyr_n / std::sqrt(dt));
   EXPECT_NEAR(std::sqrt(swa / (3 * (n - 1))), o.acc_w * std::sqrt(dt), 0.02 * o.acc_w * std::sqrt(dt));

@@ -211,6 +211,7 @@ TEST(SimulatedDepthNetwork, DistortionAloneIsFiveToFifteenPercent) {
     const double mean_rms = sum_rms / 8;
     std::printf("[ measured ] %s distortion only: RMS rel. error %.4f (mean of 8 seeds)\n",
                 base.name.c_str(), mean_rms);
+    // Measured 0.081 (stable) and 0.097 (flicker); seed offsets 1-20: 0.075-0.097, 0.090-0.118.
     EXPECT_GE(mean_rms, 0.05) << base.name;
     EXPECT_LE(mean_rms, 0.15) << base.name;
   }
@@ -231,6 +232,8 @@ TEST(SimulatedDepthNetwork, AffineFitGivesPositiveScaleAndDocumentedResidualBand
         ASSERT_GT(f.a, 0.0) << model.name << " seed " << seed;
         const std::vector<double> e = RelativeErrors(Aligned(pred, f), s);
         const double median = Quantile(e, 0.5), p90 = Quantile(e, 0.9);
+        // Mean over the 10 frames: median 0.066 / 0.079, p90 0.154 / 0.193 (stable / flicker);
+        // seed offsets 1-20: those means 0.053-0.088 and <= 0.219, and no frame out of bounds.
         EXPECT_GE(median, 0.03) << model.name << " seed " << seed << " frame " << k;
         EXPECT_LE(median, 0.20) << model.name << " seed " << seed << " frame " << k;
         EXPECT_LE(p90, 0.40) << model.name << " seed " << seed << " frame " << k;
@@ -280,6 +283,8 @@ TEST(SimulatedDepthNetwork, BleedsAcrossDepthEdgesOnly) {
     const double edge_median = Quantile(at_edge, 0.5), smooth_median = Quantile(smooth, 0.5);
     std::printf("[ measured ] %s bleeding only: median rel. error %.3f next to near edges, %.4f in "
                 "smooth regions\n", base.name.c_str(), edge_median, smooth_median);
+    // Measured 0.599 / 0.707 and 0.0063 / 0.0138 (stable / flicker), the same for seed offsets
+    // 1-20 (no random part is on).
     EXPECT_GT(edge_median, 0.30) << base.name;
     EXPECT_LT(smooth_median, 0.02) << base.name;
   }
@@ -312,6 +317,8 @@ TEST(SimulatedDepthNetwork, CopiesAFewPercentOfImageTexture) {
     const double rms = std::sqrt(syy / n);
     std::printf("[ measured ] %s texture only: RMS rel. error %.4f, correlation with high-pass "
                 "image %.3f\n", base.name.c_str(), rms, corr);
+    // Measured 0.0069 / 0.0104, correlation 0.994 (stable / flicker); seed offsets 1-20:
+    // 0.0067-0.0070 / 0.0100-0.0106, >= 0.993.
     EXPECT_GT(corr, 0.9) << base.name;
     EXPECT_GE(rms, 0.005) << base.name;
     EXPECT_LE(rms, 0.05) << base.name;
@@ -342,6 +349,8 @@ TEST(SimulatedDepthNetwork, PreservesOrderOfWellSeparatedPairsButNotOfClosePairs
     const double far_frac = double(far_ok) / far_total, near_frac = double(near_ok) / near_total;
     std::printf("[ measured ] %s: order kept for %.4f of pairs with ratio > 1.5, %.4f of pairs "
                 "with ratio < 1.02\n", model.name.c_str(), far_frac, near_frac);
+    // Measured 0.9971 / 0.9939 and 0.543 / 0.536 (stable / flicker); seed offsets 1-20 (network
+    // and pair sampling): >= 0.9889, <= 0.572.
     EXPECT_GE(far_frac, 0.97) << model.name;
     EXPECT_LE(near_frac, 0.90) << model.name;
   }
@@ -398,6 +407,7 @@ TEST(SimulatedDepthNetwork, FlickerChangesFrameToFrameAtLeastThreeTimesMoreThanS
   std::printf("[ measured ] frame-to-frame median rel. change: stable %.4f, flicker %.4f "
               "(%.1fx), stable params with kFlicker %.4f (%.1fx)\n",
               stable, flicker, flicker / stable, flicker_same, flicker_same / stable);
+  // Measured 10.7x and 8.7x; seed offsets 1-20: >= 9.3x and >= 7.5x.
   EXPECT_GT(stable, 0.0);  // stable is not frozen: pixel noise and drift remain
   EXPECT_GE(flicker, 3.0 * stable);
   EXPECT_GE(flicker_same, 3.0 * stable);
@@ -418,7 +428,7 @@ TEST(SimulatedDepthNetwork, StableModelDriftsSlowly) {
   lag1 /= 60;
   const double lag60 = MedianRelativeChange(aligned[0], aligned[60], s);
   std::printf("[ measured ] stable drift: lag-1 change %.4f, lag-60 change %.4f\n", lag1, lag60);
-  EXPECT_GE(lag60, 2.0 * lag1);
+  EXPECT_GE(lag60, 2.0 * lag1);  // measured 3.6x; seed offsets 1-20: >= 3.26x (1.6x margin)
 }
 
 TEST(SimulatedDepthNetwork, IsDeterministicForASeed) {
