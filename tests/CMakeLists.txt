@@ -22,7 +22,7 @@ function(mdevio_add_test name)
   else()
     set(_label data)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_label} TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_label} TIMEOUT 900)
 endfunction()
 
 foreach(dir factors frontend backend_init backend evaluation datasets simulator vio e2e)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "mdevio/evaluation/ate.h"
@@ -96,6 +97,11 @@ TEST(Ate, KnownNoiseGivesItsRms) {
   // it absorbs about 7/6000 of the squared noise, so within 1 %.
   const Trajectory est = Transformed(noisy, KnownSimilarity());
   const AteResult aligned = ComputeAte(gt, est, With(AlignmentType::kSim3));
+  // rmse^2 / noise_rms^2 ~ 1 - chi2(7) / 6000 (measured rmse ratio 0.9989), so 0.99 (chi2(7) ~ 120)
+  // cannot fail by chance; the scale error is ~1e-4.
+  std::printf("[measured] Sim(3)-aligned RMSE / noise RMS %.6f, scale error %.1e\n",
+              aligned.translation_m.rmse / noise_rms,
+              std::abs(aligned.alignment.scale - 1.0 / KnownSimilarity().scale));
   EXPECT_LE(aligned.translation_m.rmse, noise_rms + 1e-12);
   EXPECT_GT(aligned.translation_m.rmse, 0.99 * noise_rms);
   EXPECT_NEAR(aligned.alignment.scale, 1.0 / KnownSimilarity().scale, 1e-2);
@@ -131,6 +137,8 @@ TEST(Ate, PosYawAteIsInvariantToYawAndTranslationOfTheEstimate) {
   const AteResult b = ComputeAte(gt, Transformed(noisy, yaw_shift), With(AlignmentType::kPosYaw));
   EXPECT_NEAR(a.translation_m.rmse, b.translation_m.rmse, 1e-12);
   EXPECT_NEAR(a.rotation_deg.rmse, b.rotation_deg.rmse, 1e-9);
+  // ~0.1 sqrt(3) = 0.17 +- 0.003 (500 poses, 4 parameters fitted): 0.1 is > 20 sigma away.
+  std::printf("[measured] position+yaw ATE with 0.1 m noise per axis: %.4f m\n", a.translation_m.rmse);
   EXPECT_GT(a.translation_m.rmse, 0.1);  // the noise is still there
 
   // A roll of the estimate is not removed by position+yaw, but is by SE(3).

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "mdevio/evaluation/alignment.h"
@@ -108,6 +109,9 @@ TEST(Rpe, InvariantToRigidTransformOfTheEstimate) {
     const RpeResult a = ComputeRpe(gt, noisy, Delta(5.0, from_gt));
     const RpeResult b = ComputeRpe(gt, Transformed(noisy, T), Delta(5.0, from_gt));
     ASSERT_EQ(a.pairs, b.pairs);
+    // Two 0.05 m-per-axis position errors per pair: ~0.05 sqrt(6) = 0.12 m RMS, 4x the bound.
+    std::printf("[measured] RPE over 5 m (%s pairs) with 0.05 m noise per axis: %.4f m\n",
+                from_gt ? "ground-truth" : "estimate", a.translation_m.rmse);
     EXPECT_GT(a.translation_m.rmse, 0.03);
     EXPECT_NEAR(a.translation_m.rmse, b.translation_m.rmse, 1e-10);
     EXPECT_NEAR(a.rotation_deg.rmse, b.rotation_deg.rmse, 1e-8);

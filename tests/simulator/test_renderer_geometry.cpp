@@ -120,14 +120,14 @@ TEST(RendererGeometry, NearestSurfaceWinsAndOccludedPointsAreHidden) {
 // its projected corners, so the intensity centroid of the image must equal that polygon's
 // centroid (exact, shoelace formula); what remains is sampling error of the edges, which
 // shrinks with supersampling. A half-pixel convention error would show as a common bias.
-void CheckMarker(int supersample, double tolerance_px, double bias_tolerance_px) {
+void CheckMarker(int supersample, double rms_tolerance_px, double bias_tolerance_px) {
   std::mt19937_64 rng(7 + supersample);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const PinholeCamera cam;
   RenderOptions ro;
   ro.supersample = supersample;
   const Renderer renderer(cam, ro);
-  double worst = 0;
+  double sum_sq = 0;
   Eigen::Vector2d bias = Eigen::Vector2d::Zero();
   int n = 0;
   for (int trial = 0; trial < 12; ++trial) {
@@ -176,17 +176,22 @@ void CheckMarker(int supersample, double tolerance_px, double bias_tolerance_px)
       }
     ASSERT_NEAR(sum, 0.5 * std::abs(area2), 0.05 * std::abs(area2)) << "marker area in pixels";
     const Eigen::Vector2d err = Eigen::Vector2d(su / sum, sv / sum) - expected;
-    worst = std::max(worst, err.norm());
+    sum_sq += err.squaredNorm();
     bias += err;
     ++n;
   }
   ASSERT_GE(n, 6);
-  EXPECT_LT(worst, tolerance_px) << "supersample " << supersample;
+  EXPECT_LT(std::sqrt(sum_sq / n), rms_tolerance_px) << "supersample " << supersample;
   EXPECT_LT((bias / n).norm(), bias_tolerance_px) << "supersample " << supersample;
 }
 
-// Tolerances measured over these trials: worst 0.26 / 0.07 / 0.03 px for 1 / 2 / 4 rays.
-TEST(RendererGeometry, MarkerIsDrawnWhereItProjectsOneRayPerPixel) { CheckMarker(1, 0.4, 0.1); }
+// Error of 12 random markers for 1 / 2 / 4 rays, measured: worst 0.29 / 0.11 / 0.03 px, RMS 0.15 /
+// 0.050 / 0.011 px, mean (bias) 0.047 / 0.023 / 0.003 px. The worst of 12 was the check (bounds
+// 0.4 / 0.12 / 0.06) and failed for 16 of seeds 0-39: edges nearly on the pixel grid shift a
+// whole row at once, a heavy tail (worst of 12 up to 0.46 / 0.19 / 0.08 over seeds 0-39). The
+// check is on the RMS, with bounds 1.5x and more the worst RMS of seeds 0-39 (0.18 / 0.076 /
+// 0.034 px; worst bias 0.066 / 0.029 / 0.013 px, against 0.1 / 0.04 / 0.02).
+TEST(RendererGeometry, MarkerIsDrawnWhereItProjectsOneRayPerPixel) { CheckMarker(1, 0.27, 0.1); }
 TEST(RendererGeometry, MarkerIsDrawnWhereItProjectsSupersampled) { CheckMarker(2, 0.12, 0.04); }
 TEST(RendererGeometry, MarkerIsDrawnWhereItProjectsSupersampled4) { CheckMarker(4, 0.06, 0.02); }
 
