@@ -280,7 +280,7 @@ write_table() {
           scale=$(grep -o '"scale": [0-9.e+-]*' "$dir/eval.json" | head -n 1 | awk '{ printf "%.4f", $2 }')
         fi
         if [[ -z "$ate" ]]; then
-          echo "| $seq | $seed | $path | ${first:-never} | ${poses:-0} | | $fr | X (no output: see vins.log) | X | | $est | $wall | $cpu | $ratio |"
+          echo "| $seq | $seed | $path | ${first:-never} | ${poses:-0} | | $fr | X (no evaluable output: vins.log, eval.log) | X | | $est | $wall | $cpu | $ratio |"
           continue
         fi
         local pct mark
