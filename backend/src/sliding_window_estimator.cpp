@@ -279,11 +279,7 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
   }
   bridge_.reset();
   for (auto& f : window_) f->bridged.reset();
-  // Preintegrations about the initialized biases.
-  for (size_t k = 1; k < window_.size(); ++k) {
-    const ImuState s = StateOf(*window_[k - 1]);
-    window_[k]->imu->Repropagate(s.ba, s.bg);
-  }
+  RepropagateAll();  // preintegrations about the initialized biases
   // Depths: from the initializer's points where given, else triangulated.
   const CameraPoses poses = CameraPosesOfWindow();
   for (auto& [id, feat] : features_.features()) {
@@ -299,10 +295,21 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
     }
   }
   features_.Triangulate(poses);
+  StartTracking(0.0, out);
+}
+
+void SlidingWindowEstimator::RepropagateAll() {
+  for (size_t k = 1; k < window_.size(); ++k) {
+    const ImuState s = StateOf(*window_[k - 1]);
+    window_[k]->imu->Repropagate(s.ba, s.bg);
+  }
+}
+
+void SlidingWindowEstimator::StartTracking(double velocity_sigma, EstimatorFrameOutput* out) {
   initialized_ = true;
   ++num_initializations_;
   out->just_initialized = true;
-  BuildProblem();
+  BuildProblem(velocity_sigma);
   Solve(options_.max_num_iterations, true, out);
   int in_problem = 0;
   RemoveOutliers(&in_problem);
@@ -314,10 +321,7 @@ bool SlidingWindowEstimator::InitializeFromBridge(EstimatorFrameOutput* out) {
     SetState(*f->bridged, f.get());
     bridged_speeds.push_back(f->bridged->v_w.norm());
   }
-  for (size_t k = 1; k < window_.size(); ++k) {
-    const ImuState s = StateOf(*window_[k - 1]);
-    window_[k]->imu->Repropagate(s.ba, s.bg);
-  }
+  RepropagateAll();
   for (auto& [id, feat] : features_.features()) {
     feat.has_depth = false;
     feat.in_problem = false;
@@ -336,15 +340,9 @@ bool SlidingWindowEstimator::InitializeFromBridge(EstimatorFrameOutput* out) {
       options_.bridge_velocity_sigma_mps + options_.bridge_velocity_sigma_growth * age_s;
   bridge_.reset();
   for (auto& f : window_) f->bridged.reset();
-  initialized_ = true;
-  ++num_initializations_;
-  out->just_initialized = true;
   out->world_bridged = true;
   out->initialized_from_bridge = true;
-  BuildProblem(velocity_sigma);
-  Solve(options_.max_num_iterations, true, out);
-  int in_problem = 0;
-  RemoveOutliers(&in_problem);
+  StartTracking(velocity_sigma, out);
   out->reinit_scale_ratio = ScaleRatioToBridge(bridged_speeds);
   return true;
 }
@@ -421,20 +419,13 @@ void SlidingWindowEstimator::BuildProblem(double velocity_sigma) {
   if (!options_.estimate_extrinsic) {
     problem_->SetParameterBlockConstant(T_b_c_);
   } else {
-    // The configured extrinsic and its uncertainty (right chart, as every linear prior here).
-    LinearizedPrior prior;
-    prior.blocks = {T_b_c_};
-    prior.names = {"extrinsic_prior"};
-    prior.charts = {BlockChart::Pose()};
+    // The configured extrinsic and its uncertainty.
     double configured[7];
     SetPose(options_.T_b_c, configured);
-    prior.x0 = {Eigen::Map<const Eigen::VectorXd>(configured, 7)};
-    prior.J = Eigen::MatrixXd::Zero(6, 6);
-    prior.J.block<3, 3>(0, 0).diagonal().setConstant(1.0 / options_.extrinsic_prior_sigma_m);
-    prior.J.block<3, 3>(3, 3).diagonal().setConstant(
-        180.0 / M_PI / options_.extrinsic_prior_sigma_deg);
-    prior.r = Eigen::VectorXd::Zero(6);
-    problem_->AddResidualBlock(new MarginalizationPriorFactor(prior), nullptr, T_b_c_);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6, 6);
+    J.block<3, 3>(0, 0).diagonal().setConstant(1.0 / options_.extrinsic_prior_sigma_m);
+    J.block<3, 3>(3, 3).diagonal().setConstant(180.0 / M_PI / options_.extrinsic_prior_sigma_deg);
+    AddLinearPrior(T_b_c_, BlockChart::Pose(), "extrinsic_prior", configured, J);
   }
   if (options_.estimate_td) {
     problem_->AddParameterBlock(td_, 1);
@@ -464,36 +455,38 @@ void SlidingWindowEstimator::AddGaugePrior(Frame* frame, double velocity_sigma) 
   // Position and yaw of the first frame are unobservable; pin them with a
   // stiff linear prior (1 mm, 1 mrad) that later marginalization absorbs.
   const double w = 1e3;
-  LinearizedPrior prior;
-  prior.blocks = {frame->pose};
-  prior.names = {"gauge_pose"};
-  prior.charts = {BlockChart::Pose()};
-  prior.x0 = {Eigen::Map<const Eigen::VectorXd>(frame->pose, 7)};
-  prior.J = Eigen::MatrixXd::Zero(4, 6);
-  prior.J.block<3, 3>(0, 0) = w * Eigen::Matrix3d::Identity();
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 6);
+  J.block<3, 3>(0, 0) = w * Eigen::Matrix3d::Identity();
   // World yaw of a right perturbation δθ: e_z · (R δθ) = (R^T e_z) · δθ.
   const Eigen::Matrix3d R = PoseOf(frame->pose).rotation();
-  prior.J.block<1, 3>(3, 3) = w * (R.transpose() * Eigen::Vector3d::UnitZ()).transpose();
-  prior.r = Eigen::VectorXd::Zero(4);
-  priors_.push_back(
-      problem_->AddResidualBlock(new MarginalizationPriorFactor(prior), nullptr, frame->pose));
+  J.block<1, 3>(3, 3) = w * (R.transpose() * Eigen::Vector3d::UnitZ()).transpose();
+  priors_.push_back(AddLinearPrior(frame->pose, BlockChart::Pose(), "gauge_pose", frame->pose, J));
   // Accelerometer bias and tilt are nearly interchangeable over a short window
   // (a tilt error of b/g rad mimics a bias b); a prior around the initial
   // biases keeps the first solves from trading one for the other.
-  LinearizedPrior bias;
-  bias.blocks = {frame->speed_bias};
-  bias.names = {"initial_bias"};
-  bias.charts = {BlockChart::Euclidean(9)};
-  bias.x0 = {Eigen::Map<const Eigen::VectorXd>(frame->speed_bias, 9)};
   // After a bridged re-initialization the velocity is known too: it carries the scale.
   const int v_rows = velocity_sigma > 0.0 ? 3 : 0;
-  bias.J = Eigen::MatrixXd::Zero(6 + v_rows, 9);
-  bias.J.block<3, 3>(0, 3).diagonal().setConstant(1.0 / options_.initial_accel_bias_sigma);
-  bias.J.block<3, 3>(3, 6).diagonal().setConstant(1.0 / options_.initial_gyro_bias_sigma);
-  if (v_rows > 0) bias.J.block<3, 3>(6, 0).diagonal().setConstant(1.0 / velocity_sigma);
-  bias.r = Eigen::VectorXd::Zero(6 + v_rows);
-  priors_.push_back(problem_->AddResidualBlock(new MarginalizationPriorFactor(bias), nullptr,
-                                               frame->speed_bias));
+  Eigen::MatrixXd Jb = Eigen::MatrixXd::Zero(6 + v_rows, 9);
+  Jb.block<3, 3>(0, 3).diagonal().setConstant(1.0 / options_.initial_accel_bias_sigma);
+  Jb.block<3, 3>(3, 6).diagonal().setConstant(1.0 / options_.initial_gyro_bias_sigma);
+  if (v_rows > 0) Jb.block<3, 3>(6, 0).diagonal().setConstant(1.0 / velocity_sigma);
+  priors_.push_back(AddLinearPrior(frame->speed_bias, BlockChart::Euclidean(9), "initial_bias",
+                                   frame->speed_bias, Jb));
+}
+
+ceres::ResidualBlockId SlidingWindowEstimator::AddLinearPrior(double* block, BlockChart chart,
+                                                              const char* name,
+                                                              const double* x0,
+                                                              const Eigen::MatrixXd& J) {
+  // r = J (x ⊟ x0), in the right chart of every linear prior here (marginalization.h).
+  LinearizedPrior prior;
+  prior.blocks = {block};
+  prior.names = {name};
+  prior.charts = {chart};
+  prior.x0 = {Eigen::Map<const Eigen::VectorXd>(x0, chart.AmbientSize())};
+  prior.J = J;
+  prior.r = Eigen::VectorXd::Zero(J.rows());
+  return problem_->AddResidualBlock(new MarginalizationPriorFactor(prior), nullptr, block);
 }
 
 void SlidingWindowEstimator::AddVisualResiduals() {
@@ -570,17 +563,20 @@ int SlidingWindowEstimator::DropUnevaluableFeatures() {
     if (!feat.in_problem) continue;
     for (const FeatureObservation& o : feat.observations) {
       double cost = 0.0;
-      if (o.residual && !problem_->EvaluateResidualBlock(o.residual, false, &cost, nullptr, nullptr)) {
+      if (o.residual &&
+          !problem_->EvaluateResidualBlock(o.residual, false, &cost, nullptr, nullptr)) {
         bad.push_back(id);
         break;
       }
     }
   }
-  for (int64_t id : bad) {
-    problem_->RemoveParameterBlock(features_.features().at(id).inv_depth);
-    features_.Erase(id);
-  }
+  for (int64_t id : bad) RemoveFeature(id);
   return static_cast<int>(bad.size());
+}
+
+void SlidingWindowEstimator::RemoveFeature(int64_t id) {
+  problem_->RemoveParameterBlock(features_.features().at(id).inv_depth);
+  features_.Erase(id);
 }
 
 void SlidingWindowEstimator::SolveToConvergence(int max_iterations) {
@@ -598,10 +594,7 @@ int SlidingWindowEstimator::RemoveOutliers(int* in_problem) {
     const double e = features_.MeanReprojectionErrorPx(feat, poses);
     if (e < 0.0 || e > options_.outlier_reprojection_px) bad.push_back(id);
   }
-  for (int64_t id : bad) {
-    problem_->RemoveParameterBlock(features_.features().at(id).inv_depth);
-    features_.Erase(id);
-  }
+  for (int64_t id : bad) RemoveFeature(id);
   return static_cast<int>(bad.size());
 }
 

@@ -270,7 +270,9 @@ TEST(SlidingWindowEstimator, MarginalizationPriorMatchesFullBatch) {
   // Until 2026-12-18 the bounds were 6 cm and 0.25x, from seed 7 alone; seeds 10 and 2
   // broke them.
   EXPECT_LT(marg_err, 0.1);
-  if (!no_prior_diverged) EXPECT_LT(marg_err, 0.5 * no_prior_err);
+  if (!no_prior_diverged) {
+    EXPECT_LT(marg_err, 0.5 * no_prior_err);
+  }
 }
 
 TEST(SlidingWindowEstimator, DetectsAnInjectedImuJumpAndRecovers) {

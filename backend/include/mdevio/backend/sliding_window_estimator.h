@@ -42,6 +42,7 @@
 #include "mdevio/backend/feature_manager.h"
 #include "mdevio/backend/initializer.h"
 #include "mdevio/factors/imu_preintegration.h"
+#include "mdevio/factors/marginalization.h"
 #include "mdevio/factors/pose_manifold.h"
 #include "mdevio/frontend/feature_frame.h"
 
@@ -136,6 +137,15 @@ class SlidingWindowEstimator {
   void AddVisualResiduals();
   // velocity_sigma > 0 also holds the frame's velocity (bridged re-initialization).
   void AddGaugePrior(Frame* frame, double velocity_sigma = 0.0);
+  // A prior r = J (x ⊟ x0) on one block (marginalization_prior_factor.h).
+  ceres::ResidualBlockId AddLinearPrior(double* block, BlockChart chart, const char* name,
+                                        const double* x0, const Eigen::MatrixXd& J);
+  // Preintegrations about the biases of the frames before them.
+  void RepropagateAll();
+  // After a (re-)initialization set the window's states and depths: the first solve.
+  void StartTracking(double velocity_sigma, EstimatorFrameOutput* out);
+  // Removes a feature and its inverse-depth block (with its residuals).
+  void RemoveFeature(int64_t id);
   // Re-initialization from the IMU bridge (EstimatorOptions::reinit_from_bridge); false when
   // too few features triangulate from the bridged poses.
   bool InitializeFromBridge(EstimatorFrameOutput* out);
