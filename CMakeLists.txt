@@ -12,6 +12,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MDEVIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MDEVIO_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ON)
 option(MDEVIO_BUILD_EXAMPLES "Build the example programs" ON)
+# Sanitizer build (CI): "thread" or "address,undefined"; empty = none.
+set(MDEVIO_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...)")
+if(MDEVIO_SANITIZE)
+  add_compile_options(-fsanitize=${MDEVIO_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${MDEVIO_SANITIZE})
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MdevioWarnings)
@@ -24,9 +30,10 @@ add_subdirectory(factors)
 
 # Everything below may use OpenCV and the rest of the project.
 add_subdirectory(frontend)
-add_subdirectory(backend)
 add_subdirectory(evaluation)
 add_subdirectory(datasets)
+add_subdirectory(depth)
+add_subdirectory(backend)
 
 if(MDEVIO_BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -25,6 +25,6 @@ function(mdevio_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_label} TIMEOUT 900)
 endfunction()
 
-foreach(dir factors frontend backend_init backend evaluation datasets simulator vio e2e)
+foreach(dir factors frontend depth backend_init backend evaluation datasets simulator vio e2e)
   add_subdirectory(${dir})
 endforeach()

@@ -1,0 +1,60 @@
+// Configuration of how the estimator uses monocular depth (paper sections 3.3-3.6), in the
+// paper's notation. One struct, passed in, validated once; docs/depth.md lists every key with its
+// default and symbol. The variant switches (mdi, depth_residuals, ordinal) select the paper's
+// integration variants: Baseline = all off, MDI, DR+MDI, OrC+MDI, DR+OrC+MDI.
+#pragma once
+
+#include <cstdint>
+
+namespace mdevio::depth {
+
+struct AffineAlignmentOptions {
+  // Correspondences (network value, triangulated inverse depth) needed for a fit; fewer: refuse.
+  int min_correspondences = 12;
+  int ransac_iterations = 64;
+  // A correspondence is an inlier when |lambda - (s d + t)| <= inlier_ratio * lambda: relative,
+  // so the test means the same in a room and on a street.
+  double inlier_ratio = 0.15;
+  double min_inlier_fraction = 0.5;  // of the correspondences; fewer: refuse the fit
+  double alpha = 0.2;                // EMA smoothing of (s, t), eq. 5: s_k = (1-alpha) s_k-1 + alpha s
+  uint64_t seed = 7;                 // RANSAC's sampler (runs repeat bit for bit)
+
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct DepthPriorOptions {
+  // Variant switches.
+  bool mdi = false;              // MDE-assisted depth initialization (3.4)
+  bool depth_residuals = false;  // r_D for gated features (3.5, eq. 6)
+  bool ordinal = false;          // pair-wise ordinal hinge r_O (3.6, eq. 7)
+
+  AffineAlignmentOptions alignment;
+
+  // Variance gate (3.3, eq. 2): per track, the sample variance sigma^2 of its aligned
+  // predictions over the window (each observation's prediction carried to the anchor camera);
+  // above sigma2_thresh no prior, else w_gate = exp(-gamma sigma^2). gate false: w_gate = 1.
+  bool gate = true;
+  double sigma2_thresh = 4e-4;  // (1/m)^2; sigma = 0.02 1/m, where w_gate = exp(-4) = 0.018
+  double gamma = 1e4;           // paper: 10^4
+  int min_gate_samples = 2;     // predictions a track needs before its variance means anything
+
+  double w_D = 300.0;  // weight of r_D^2 (paper: 300 TartanGround, 100 M3ED)
+
+  // MDI: a feature without depth takes lambda = s * max(d in 5x5) + t when its reprojection
+  // error into its newest other observation is below tau_px (eq. 4).
+  double tau_px = 3.0;
+
+  // Ordinal pairs: pixel distance < tau_dist_px, margin |d_i - d_j| > eta max(d_i, d_j), sign
+  // unchanged in every window frame that saw both; hinge margin eps = eps_ratio lambda_i.
+  double w_O = 10.0;  // paper: 10
+  double tau_dist_px = 60.0;
+  double eta = 0.05;  // paper: 0.05
+  double eps_ratio = 0.02;  // paper: 0.02
+  int max_ordinal_pairs = 60;       // per frame
+  int max_pairs_per_feature = 3;    // spreads the pairs over the image
+
+  bool any() const { return mdi || depth_residuals || ordinal; }
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+
+}  // namespace mdevio::depth
