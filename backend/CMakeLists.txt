@@ -33,7 +33,8 @@ add_library(mdevio::backend ALIAS mdevio_backend)
 target_include_directories(mdevio_backend
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(mdevio_backend
-  PUBLIC mdevio::backend_init mdevio::factors mdevio::frontend Eigen3::Eigen Ceres::ceres)
+  PUBLIC mdevio::backend_init mdevio::factors mdevio::frontend mdevio::depth Eigen3::Eigen
+         Ceres::ceres)
 target_compile_features(mdevio_backend PUBLIC cxx_std_17)
 set_target_properties(mdevio_backend PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mdevio_set_warnings(mdevio_backend)

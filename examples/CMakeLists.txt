@@ -4,3 +4,4 @@ mdevio_set_warnings(factor_graph_demo)
 
 add_subdirectory(vio)
 add_subdirectory(frontend_suite)
+add_subdirectory(variants)

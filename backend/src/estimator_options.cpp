@@ -39,6 +39,7 @@ void EstimatorOptions::Validate() const {
   Require(window_size >= 2 && window_size <= 100, "EstimatorOptions.window_size", window_size,
           "must be in [2, 100]");
   features.Validate();
+  depth.Validate();
   if (linear_solver != "DENSE_SCHUR" && linear_solver != "SPARSE_SCHUR")
     throw std::invalid_argument("EstimatorOptions.linear_solver must be DENSE_SCHUR or "
                                 "SPARSE_SCHUR (got '" + linear_solver + "')");

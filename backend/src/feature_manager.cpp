@@ -72,7 +72,7 @@ KeyframeDecision FeatureManager::AddFrame(int64_t frame_id,
     if (!f.observations.empty() && f.observations.back().velocity.isZero())
       f.observations.back().velocity = obs.velocity;
     f.observations.push_back(
-        FeatureObservation{frame_id, obs.point, nullptr, obs.velocity, td_meas});
+        FeatureObservation{frame_id, obs.point, nullptr, obs.velocity, td_meas, obs.pixel});
   }
   // VINS-Mono's rule: the first two frames, or a frame where tracking got thin,
   // are keyframes; otherwise the parallax between the two frames before the new one decides.

@@ -9,12 +9,18 @@
 
 #include <ceres/solver.h>
 
+#include "mdevio/depth/mde_depth_initialization.h"
+#include "mdevio/depth/ordinal_pair_selection.h"
+#include "mdevio/depth/variance_gate.h"
+#include "mdevio/factors/depth_prior_factor.h"
 #include "mdevio/factors/imu_factor.h"
 #include "mdevio/factors/marginalization.h"
 #include "mdevio/factors/marginalization_prior_factor.h"
 #include "mdevio/factors/reprojection_factor.h"
 #include "mdevio/factors/reprojection_td_factor.h"
+#include "mdevio/factors/ordinal_hinge_factor.h"
 #include "mdevio/factors/so3.h"
+#include "mdevio/frontend/depth_sampling.h"
 
 namespace mdevio::backend {
 namespace {
@@ -47,7 +53,9 @@ void SetPose(const Eigen::Isometry3d& T, double* p) {
 
 struct SlidingWindowEstimator::Frame {
   int64_t id = 0;
-  int64_t t_ns = 0;
+  int64_t t_ns = 0;        // IMU clock
+  int64_t image_t_ns = 0;  // the FeatureFrame's stamp (depth maps are matched by it)
+  bool has_map = false;    // a depth map was sampled into its observations
   double pose[7] = {0, 0, 0, 0, 0, 0, 1};
   double speed_bias[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   // From the previous window frame to this one: raw samples (for merging) and the integral.
@@ -63,7 +71,8 @@ SlidingWindowEstimator::SlidingWindowEstimator(const EstimatorOptions& options,
     : options_(options),
       initialize_(std::move(init)),
       features_(options.features),
-      huber_(options.huber_loss_px) {
+      huber_(options.huber_loss_px),
+      alignment_(options.depth.alignment) {
   options_.Validate();
   if (!initialize_) {
     auto initializer = std::make_shared<VisualInertialInitializer>(init_options);
@@ -160,6 +169,7 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
   auto f = std::make_unique<Frame>();
   f->id = next_frame_id_++;
   f->t_ns = t_ns;
+  f->image_t_ns = frame.t_ns;
   ImuState predicted;
   if (!window_.empty()) {
     Frame* prev = NewestFrame();
@@ -181,7 +191,7 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
 
   std::map<int64_t, NewObservation> observations;
   for (const TrackedFeature& tf : frame.features)
-    observations[tf.id] = NewObservation{tf.normalized_point, tf.normalized_velocity};
+    observations[tf.id] = NewObservation{tf.normalized_point, tf.normalized_velocity, tf.pixel};
   const KeyframeDecision decision = features_.AddFrame(f->id, observations, td_meas);
   out.keyframe = decision.second_newest_is_keyframe;
   out.average_parallax_px = decision.average_parallax_px;
@@ -189,6 +199,15 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
 
   Frame* previous = window_.empty() ? nullptr : NewestFrame();
   frames_by_id_[f->id] = f.get();
+  // A depth map that arrived before its frame (a synchronous provider).
+  while (!pending_maps_.empty() && pending_maps_.begin()->first < frame.t_ns) {
+    pending_maps_.erase(pending_maps_.begin());
+    ++depth_map_stats_.pending_dropped;
+  }
+  if (auto pm = pending_maps_.find(frame.t_ns); pm != pending_maps_.end()) {
+    SampleDepthMap(f.get(), pm->second.map, pm->second.kind, pm->second.image_size);
+    pending_maps_.erase(pm);
+  }
   window_.push_back(std::move(f));
   const size_t full = static_cast<size_t>(options_.window_size) + 1;
 
@@ -202,7 +221,12 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
   } else {
     AddFrameToProblem(NewestFrame(), previous);
     features_.Triangulate(CameraPosesOfWindow());
+    if (options_.depth.any()) {
+      RemoveDepthResiduals();
+      AlignDepthAndInitialize(&out);
+    }
     AddVisualResiduals();
+    if (options_.depth.any()) AddDepthResiduals(&out);
     Solve(options_.max_num_iterations, true, &out);
     int in_problem = 0;
     const int outliers = RemoveOutliers(&in_problem);
@@ -284,6 +308,7 @@ void SlidingWindowEstimator::TryInitialize(EstimatorFrameOutput* out) {
   const CameraPoses poses = CameraPosesOfWindow();
   for (auto& [id, feat] : features_.features()) {
     feat.has_depth = false;
+    feat.depth_from_mde = false;
     feat.in_problem = false;
     for (auto& o : feat.observations) o.residual = nullptr;
     const auto p = points_w.find(id);
@@ -324,6 +349,7 @@ bool SlidingWindowEstimator::InitializeFromBridge(EstimatorFrameOutput* out) {
   RepropagateAll();
   for (auto& [id, feat] : features_.features()) {
     feat.has_depth = false;
+    feat.depth_from_mde = false;
     feat.in_problem = false;
     for (auto& o : feat.observations) o.residual = nullptr;
   }
@@ -395,6 +421,8 @@ void SlidingWindowEstimator::AlignToBridge(std::map<int64_t, Eigen::Vector3d>* p
 void SlidingWindowEstimator::ResetState() {
   problem_.reset();
   priors_.clear();
+  ordinal_residuals_.clear();
+  alignment_.Reset();  // the new window may have another scale
   window_.clear();
   frames_by_id_.clear();
   features_.Clear();
@@ -415,6 +443,8 @@ void SlidingWindowEstimator::BuildProblem(double velocity_sigma) {
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(po);
   priors_.clear();
+  ordinal_residuals_.clear();
+  for (auto& [id, feat] : features_.features()) feat.depth_residual = nullptr;
   problem_->AddParameterBlock(T_b_c_, 7, &pose_manifold_);
   if (!options_.estimate_extrinsic) {
     problem_->SetParameterBlockConstant(T_b_c_);
@@ -575,6 +605,7 @@ int SlidingWindowEstimator::DropUnevaluableFeatures() {
 }
 
 void SlidingWindowEstimator::RemoveFeature(int64_t id) {
+  ForgetDepthResiduals(id);
   problem_->RemoveParameterBlock(features_.features().at(id).inv_depth);
   features_.Erase(id);
 }
@@ -692,8 +723,11 @@ void SlidingWindowEstimator::MarginalizeOldest() {
         anchored.push_back(id);
       }
     Marginalize(blocks, [](ceres::ResidualBlockId) { return true; });
-    // Marginalize() removed the blocks (and their residuals).
-    for (int64_t id : anchored) features_.features().at(id).in_problem = false;
+    // Marginalize() removed the blocks (and their residuals, the depth priors included).
+    for (int64_t id : anchored) {
+      features_.features().at(id).in_problem = false;
+      ForgetDepthResiduals(id);
+    }
   }
   features_.RemoveFrame(oldest->id, CameraPosesOfWindow());
   frames_by_id_.erase(oldest->id);
@@ -712,6 +746,7 @@ void SlidingWindowEstimator::DropSecondNewest() {
     // Features anchored at the dropped frame lose their only residuals.
     for (auto& [id, feat] : features_.features())
       if (feat.in_problem && feat.anchor_frame() == second->id) {
+        ForgetDepthResiduals(id);
         problem_->RemoveParameterBlock(feat.inv_depth);
         feat.in_problem = false;
       }
@@ -750,6 +785,185 @@ int SlidingWindowEstimator::RepropagateIfNeeded() {
     }
   }
   return count;
+}
+
+}  // namespace mdevio::backend
+
+namespace mdevio::backend {
+
+bool SlidingWindowEstimator::AddDepthMap(int64_t image_t_ns, const cv::Mat& map, DepthKind kind,
+                                         const cv::Size& image_size) {
+  if (map.empty())
+    throw std::invalid_argument("SlidingWindowEstimator::AddDepthMap: empty map for frame " +
+                                std::to_string(image_t_ns));
+  CheckDepthMap(map, image_size, "SlidingWindowEstimator::AddDepthMap");
+  for (auto& f : window_)
+    if (f->image_t_ns == image_t_ns) {
+      SampleDepthMap(f.get(), map, kind, image_size);
+      return true;
+    }
+  if (window_.empty() || image_t_ns > window_.back()->image_t_ns) {
+    // Its frame is still to come (a synchronous provider): keep it until then, a few at most.
+    pending_maps_[image_t_ns] = PendingMap{map, kind, image_size};
+    while (pending_maps_.size() > 8) {
+      pending_maps_.erase(pending_maps_.begin());
+      ++depth_map_stats_.pending_dropped;
+    }
+    return true;
+  }
+  ++depth_map_stats_.too_late;
+  return false;
+}
+
+void SlidingWindowEstimator::SampleDepthMap(Frame* f, const cv::Mat& map, DepthKind kind,
+                                            const cv::Size& image_size) {
+  // Everything downstream works in inverse depth: metric maps are inverted here.
+  auto inverse = [kind](float v) {
+    if (!std::isfinite(v) || !(v > 0.0f)) return std::nan("");
+    return kind == DepthKind::kMetric ? 1.0 / v : static_cast<double>(v);
+  };
+  for (auto& [id, feat] : features_.features())
+    for (FeatureObservation& o : feat.observations) {
+      if (o.frame_id != f->id) continue;
+      o.mde = inverse(SampleDepth(map, kind, DepthSampling::kMedian3x3, o.pixel, image_size));
+      o.mde_max =
+          inverse(SampleDepth(map, kind, DepthSampling::kMaxInverse5x5, o.pixel, image_size));
+    }
+  f->has_map = true;
+  ++depth_map_stats_.attached;
+}
+
+void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) {
+  const depth::DepthPriorOptions& d = options_.depth;
+  for (const auto& f : window_) out->window_frames_with_map += f->has_map ? 1 : 0;
+  // Correspondences: features the geometry placed (not MDI's, which would be circular), seen
+  // often enough for their depth to mean something, with the network's value at their anchor.
+  std::vector<depth::DepthCorrespondence> corr;
+  for (const auto& [id, feat] : features_.features()) {
+    if (!feat.in_problem || feat.depth_from_mde || feat.observations.size() < 3) continue;
+    const double m = feat.observations.front().mde;
+    if (std::isfinite(m)) corr.push_back({m, feat.inv_depth[0]});
+  }
+  const depth::AffineFit fit = alignment_.Update(corr);
+  out->alignment_correspondences = fit.num_correspondences;
+  out->alignment_inliers = fit.num_inliers;
+  if (!fit.ok) out->alignment_refused = fit.refused;
+  out->alignment_valid = alignment_.valid();
+  out->alignment_s = alignment_.s();
+  out->alignment_t = alignment_.t();
+  if (!d.mdi || !alignment_.valid()) return;
+  const CameraPoses poses = CameraPosesOfWindow();
+  const double min_depth = options_.features.min_depth_m;
+  for (auto& [id, feat] : features_.features()) {
+    if (feat.has_depth || feat.observations.size() < 2) continue;
+    const FeatureObservation& a = feat.observations.front();
+    const FeatureObservation& j = feat.observations.back();
+    if (!std::isfinite(a.mde_max)) continue;
+    const double lambda = alignment_.Apply(a.mde_max);
+    if (!(lambda > 1.0 / options_.features.max_depth_m && lambda < 1.0 / min_depth)) continue;
+    const Eigen::Isometry3d T_cj_ca = poses.at(j.frame_id).inverse() * poses.at(a.frame_id);
+    if (!(depth::MdiReprojectionErrorPx(a.point, lambda, T_cj_ca, j.point,
+                                        options_.focal_length_px, min_depth) < d.tau_px))
+      continue;  // eq. 4
+    feat.inv_depth[0] = lambda;
+    feat.has_depth = true;
+    feat.depth_from_mde = true;
+    ++out->mdi_initialized;
+  }
+}
+
+void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
+  const depth::DepthPriorOptions& d = options_.depth;
+  if (!alignment_.valid()) return;
+  const CameraPoses poses = CameraPosesOfWindow();
+  const double min_depth = options_.features.min_depth_m;
+  if (d.depth_residuals && d.w_D > 0.0) {
+    std::vector<double> carried;
+    for (auto& [id, feat] : features_.features()) {
+      if (!feat.in_problem) continue;
+      const FeatureObservation& a = feat.observations.front();
+      if (!std::isfinite(a.mde) || !(alignment_.Apply(a.mde) > 0.0)) continue;
+      // Each observation's aligned prediction, carried to the anchor camera (the state's frame),
+      // so that the spread measures the network, not the camera's motion.
+      carried.clear();
+      const Eigen::Isometry3d T_ca_w = poses.at(a.frame_id).inverse();
+      for (const FeatureObservation& o : feat.observations) {
+        if (!std::isfinite(o.mde)) continue;
+        const double l = alignment_.Apply(o.mde);
+        if (!(l > 0.0)) continue;
+        const Eigen::Vector3d X = T_ca_w * (poses.at(o.frame_id) * (o.point / l));
+        if (X.z() > min_depth) carried.push_back(1.0 / X.z());
+      }
+      const double w_gate = depth::GateWeight(carried, d);
+      if (!(w_gate > 0.0)) {
+        ++out->depth_gated_out;
+        continue;
+      }
+      feat.depth_residual = problem_->AddResidualBlock(
+          new DepthPriorFactor(a.mde, alignment_.s(), alignment_.t(), d.w_D, w_gate), nullptr,
+          feat.inv_depth);  // eq. 6
+      ++out->depth_priors;
+    }
+  }
+  if (d.ordinal && d.w_O > 0.0 && d.max_ordinal_pairs > 0) {
+    // The current frame: the newest one whose map has arrived.
+    const Frame* current = nullptr;
+    for (auto it = window_.rbegin(); it != window_.rend() && !current; ++it)
+      if ((*it)->has_map) current = it->get();
+    if (!current) return;
+    std::unordered_map<int64_t, size_t> earlier_index;
+    std::vector<std::map<int64_t, double>> earlier;
+    for (const auto& f : window_)
+      if (f->has_map && f.get() != current) {
+        earlier_index[f->id] = earlier.size();
+        earlier.emplace_back();
+      }
+    std::vector<depth::OrdinalCandidate> candidates;
+    for (const auto& [id, feat] : features_.features()) {
+      if (!feat.in_problem) continue;
+      for (const FeatureObservation& o : feat.observations) {
+        if (!std::isfinite(o.mde)) continue;
+        if (o.frame_id == current->id) {
+          candidates.push_back(depth::OrdinalCandidate{id, feat.anchor_frame(), o.pixel, o.mde});
+        } else if (auto e = earlier_index.find(o.frame_id); e != earlier_index.end()) {
+          earlier[e->second][id] = o.mde;
+        }
+      }
+    }
+    OrdinalHingeParams hp;
+    hp.w_O = d.w_O;
+    hp.eps_ratio = d.eps_ratio;
+    for (const depth::OrdinalPair& p : depth::SelectOrdinalPairs(candidates, earlier, d)) {
+      Feature& near = features_.features().at(p.near_id);
+      Feature& far = features_.features().at(p.far_id);
+      ordinal_residuals_.push_back(OrdinalResidual{
+          p.near_id, p.far_id,
+          problem_->AddResidualBlock(new OrdinalHingeFactor(hp), nullptr, near.inv_depth,
+                                     far.inv_depth)});  // eq. 7
+      ++out->ordinal_priors;
+    }
+  }
+}
+
+void SlidingWindowEstimator::RemoveDepthResiduals() {
+  for (auto& [id, feat] : features_.features())
+    if (feat.depth_residual) {
+      problem_->RemoveResidualBlock(feat.depth_residual);
+      feat.depth_residual = nullptr;
+    }
+  for (const OrdinalResidual& r : ordinal_residuals_) problem_->RemoveResidualBlock(r.id);
+  ordinal_residuals_.clear();
+}
+
+void SlidingWindowEstimator::ForgetDepthResiduals(int64_t feature_id) {
+  auto it = features_.features().find(feature_id);
+  if (it != features_.features().end()) it->second.depth_residual = nullptr;
+  ordinal_residuals_.erase(
+      std::remove_if(ordinal_residuals_.begin(), ordinal_residuals_.end(),
+                     [&](const OrdinalResidual& r) {
+                       return r.near_id == feature_id || r.far_id == feature_id;
+                     }),
+      ordinal_residuals_.end());
 }
 
 }  // namespace mdevio::backend

@@ -64,7 +64,59 @@ std::vector<double> Matrix(const YAML::Node& n, const std::string& file, const s
   return out;
 }
 
+std::string Text(const YAML::Node& n, const std::string& file, const std::string& key) {
+  if (!n.IsScalar()) ConfigError(file, key, "must be a string");
+  return n.as<std::string>();
+}
+
+std::string OneOf(const YAML::Node& n, const std::string& file, const std::string& key,
+                  const std::vector<std::string>& allowed) {
+  const std::string v = Text(n, file, key);
+  std::string list;
+  for (const std::string& a : allowed) {
+    if (v == a) return v;
+    list += (list.empty() ? "" : ", ") + a;
+  }
+  ConfigError(file, key, "must be one of " + list + " (got '" + v + "')");
+}
+
+double NonNegative(const YAML::Node& n, const std::string& file, const std::string& key) {
+  const double v = Number(n, file, key);
+  if (v < 0.0) ConfigError(file, key, "must be >= 0 (got " + std::to_string(v) + ")");
+  return v;
+}
+
 }  // namespace
+
+const char* VariantName(Variant v) {
+  switch (v) {
+    case Variant::kBaseline: return "baseline";
+    case Variant::kMdi: return "mdi";
+    case Variant::kDrMdi: return "dr_mdi";
+    case Variant::kOrcMdi: return "orc_mdi";
+    case Variant::kDrOrcMdi: return "dr_orc_mdi";
+    case Variant::kInverseDift: return "inverse_dift";
+    case Variant::kMetricDift: return "metric_dift";
+  }
+  return "?";
+}
+
+Variant ParseVariant(const std::string& name) {
+  for (Variant v : {Variant::kBaseline, Variant::kMdi, Variant::kDrMdi, Variant::kOrcMdi,
+                    Variant::kDrOrcMdi, Variant::kInverseDift, Variant::kMetricDift})
+    if (name == VariantName(v)) return v;
+  throw std::invalid_argument("unknown variant '" + name + "' (baseline, mdi, dr_mdi, orc_mdi, "
+                              "dr_orc_mdi, inverse_dift, metric_dift)");
+}
+
+void ApplyVariant(Variant v, backend::EstimatorOptions* e, KltTrackerOptions* t) {
+  e->depth.mdi = v == Variant::kMdi || v == Variant::kDrMdi || v == Variant::kOrcMdi ||
+                 v == Variant::kDrOrcMdi;
+  e->depth.depth_residuals = v == Variant::kDrMdi || v == Variant::kDrOrcMdi;
+  e->depth.ordinal = v == Variant::kOrcMdi || v == Variant::kDrOrcMdi;
+  t->dift.enabled = v == Variant::kInverseDift || v == Variant::kMetricDift;
+  t->dift.variant = v == Variant::kMetricDift ? DiftVariant::kMetric : DiftVariant::kInverse;
+}
 
 VioConfig LoadVioConfig(const std::string& file) {
   std::ifstream in(file);
@@ -196,6 +248,61 @@ VioConfig LoadVioConfig(const std::string& file) {
       if (e.bridge_velocity_sigma_growth < 0) ConfigError(file, key, "must be >= 0");
     } else if (key == "init_min_parallax") {
       c.init.min_parallax_px = Positive(v, file, key);
+    // --- monocular depth (docs/depth.md) ---
+    } else if (key == "variant") {
+      try {
+        c.variant = ParseVariant(Text(v, file, key));
+      } catch (const std::invalid_argument& ex) {
+        ConfigError(file, key, ex.what());
+      }
+    } else if (key == "depth_source") {
+      c.depth.source =
+          OneOf(v, file, key, {"none", "sim_stable", "sim_flicker", "files", "onnx"});
+    } else if (key == "depth_mode") {
+      c.depth.mode = OneOf(v, file, key, {"offline", "live", "sync"});
+    } else if (key == "depth_latency") {
+      c.depth.latency_s = NonNegative(v, file, key);
+    } else if (key == "depth_queue") {
+      c.depth.queue_capacity = Integer(v, file, key, 1);
+    } else if (key == "depth_folder") {
+      c.depth.folder = Text(v, file, key);
+    } else if (key == "depth_kind") {
+      c.depth.kind = OneOf(v, file, key, {"inverse", "metric"});
+    } else if (key == "depth_png16_scale") {
+      c.depth.png16_scale = Positive(v, file, key);
+    } else if (key == "depth_max_time_difference") {
+      c.depth.max_time_difference_s = Positive(v, file, key);
+    } else if (key == "onnx_model") {
+      c.depth.onnx_model = Text(v, file, key);
+    } else if (key == "onnx_input_side") {
+      c.depth.onnx_input_side = Integer(v, file, key, 14);
+      if (c.depth.onnx_input_side % 14 != 0) ConfigError(file, key, "must be a multiple of 14");
+    } else if (key == "depth_weight") {  // w_D
+      e.depth.w_D = NonNegative(v, file, key);
+    } else if (key == "ordinal_weight") {  // w_O
+      e.depth.w_O = NonNegative(v, file, key);
+    } else if (key == "variance_gate") {
+      e.depth.gate = Flag(v, file, key);
+    } else if (key == "sigma2_thresh") {
+      e.depth.sigma2_thresh = NonNegative(v, file, key);
+    } else if (key == "gate_gamma") {
+      e.depth.gamma = NonNegative(v, file, key);
+    } else if (key == "mdi_tau") {
+      e.depth.tau_px = Positive(v, file, key);
+    } else if (key == "ordinal_tau_dist") {
+      e.depth.tau_dist_px = Positive(v, file, key);
+    } else if (key == "ordinal_eta") {
+      e.depth.eta = NonNegative(v, file, key);
+    } else if (key == "ordinal_eps_ratio") {
+      e.depth.eps_ratio = NonNegative(v, file, key);
+    } else if (key == "max_ordinal_pairs") {
+      e.depth.max_ordinal_pairs = Integer(v, file, key, 0);
+    } else if (key == "alignment_alpha") {
+      e.depth.alignment.alpha = Positive(v, file, key);
+    } else if (key == "alignment_inlier_ratio") {
+      e.depth.alignment.inlier_ratio = Positive(v, file, key);
+    } else if (key == "alignment_min_correspondences") {
+      e.depth.alignment.min_correspondences = Integer(v, file, key, 3);
     } else {
       ConfigError(file, key, "unknown key (see docs/backend.md for the list)");
     }
@@ -226,7 +333,9 @@ VioConfig LoadVioConfig(const std::string& file) {
                 "must be within +-max_abs_td (" + std::to_string(e.max_abs_td_s) + " s)");
   if (c.R_i_c.has_value() != c.p_i_c.has_value())
     throw std::runtime_error(file + ": give extrinsicRotation and extrinsicTranslation together");
+  ApplyVariant(c.variant, &c.estimator, &c.tracker);
   try {
+    c.estimator.depth.Validate();
     c.tracker.Validate();
     c.init.Validate();
   } catch (const std::exception& ex) {

@@ -16,6 +16,30 @@
 
 namespace mdevio::vio {
 
+// The paper's integration variants (each one switch; docs/depth.md).
+enum class Variant { kBaseline, kMdi, kDrMdi, kOrcMdi, kDrOrcMdi, kInverseDift, kMetricDift };
+// "baseline", "mdi", "dr_mdi", "orc_mdi", "dr_orc_mdi", "inverse_dift", "metric_dift".
+const char* VariantName(Variant v);
+// Throws std::invalid_argument listing the names.
+Variant ParseVariant(const std::string& name);
+// Sets the estimator's depth switches and the tracker's DIFT switch for the variant.
+void ApplyVariant(Variant v, backend::EstimatorOptions* e, KltTrackerOptions* t);
+
+// Where depth maps come from and how the worker runs them (depth_provider.h, depth_worker.h).
+struct DepthSourceConfig {
+  // "none", "sim_stable", "sim_flicker" (simulator input only), "files", "onnx".
+  std::string source = "none";
+  std::string mode = "offline";  // "offline" (dataset-time latency), "live", "sync"
+  double latency_s = -1.0;       // < 0: the provider's (sim 44/12 ms, onnx 44 ms, files 0)
+  int queue_capacity = 1;
+  std::string folder;            // files: the maps (*.npy, *.png named by timestamp)
+  std::string kind = "inverse";  // files/onnx: "inverse" (relative) or "metric"
+  double png16_scale = 0.001;    // files: 16-bit PNG value = raw * scale
+  double max_time_difference_s = 0.001;  // files: stamp match tolerance
+  std::string onnx_model;        // onnx: model file
+  int onnx_input_side = 518;     // onnx: shorter input side, a multiple of 14
+};
+
 struct VioConfig {
   std::optional<CameraConfig> camera;        // image_width/height, projection/distortion
   std::optional<Eigen::Matrix3d> R_i_c;      // extrinsicRotation: camera in the IMU frame
@@ -24,6 +48,8 @@ struct VioConfig {
   backend::EstimatorOptions estimator;
   backend::InitializerOptions init;
   KltTrackerOptions tracker;
+  Variant variant = Variant::kBaseline;
+  DepthSourceConfig depth;
 };
 
 // Throws std::runtime_error "<file>: key '<key>': <what>" for an unknown key or an invalid

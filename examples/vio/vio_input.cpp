@@ -1,6 +1,8 @@
 #include "vio_input.h"
 
 #include <cmath>
+#include <deque>
+#include <mutex>
 #include <stdexcept>
 #include <utility>
 
@@ -49,6 +51,30 @@ void FillCommon(const std::string& name, const datasets::CameraCalibration& came
                      ") is not after the previous frame");
 }
 
+// The last few rendered frames, so that the image (main thread) and the ground-truth depth (the
+// depth worker's thread, a little later) of a frame cost one render.
+class RenderCache {
+ public:
+  explicit RenderCache(std::shared_ptr<const sim::SimulatedSequence> seq) : seq_(std::move(seq)) {}
+  sim::SimFrame Get(size_t k) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& f : frames_)
+        if (f.index == k) return f;
+    }
+    sim::SimFrame f = seq_->RenderFrame(k);  // const and thread-safe; outside the lock
+    std::lock_guard<std::mutex> lock(mutex_);
+    frames_.push_back(f);
+    while (frames_.size() > 4) frames_.pop_front();
+    return f;
+  }
+
+ private:
+  std::shared_ptr<const sim::SimulatedSequence> seq_;
+  std::mutex mutex_;
+  std::deque<sim::SimFrame> frames_;
+};
+
 }  // namespace
 
 VioInput InputFromSequence(datasets::Sequence sequence) {
@@ -73,7 +99,9 @@ VioInput InputFromSimulator(const std::string& preset, uint64_t seed, double dur
   for (size_t k = 0; k < s->num_frames(); ++k) in.frame_t_ns.push_back(s->ToNs(s->frame_time_s(k)));
   FillCommon(preset, s->camera_calibration(), s->imu_calibration(), s->imu_records(), &in);
   in.ground_truth = s->ground_truth();
-  in.image = [p = s.get()](size_t k) { return p->RenderFrame(k).image; };
+  auto cache = std::make_shared<RenderCache>(s);
+  in.image = [cache](size_t k) { return cache->Get(k).image; };
+  in.depth_gt = [cache](size_t k) { return cache->Get(k).depth_m; };
   in.owner = s;
   return in;
 }

@@ -31,6 +31,9 @@ struct VioInput {
   std::vector<int64_t> frame_t_ns;     // image stamps, strictly increasing
   std::vector<datasets::GroundTruthRecord> ground_truth;  // body frame; may be empty
   std::function<cv::Mat(size_t)> image;                   // grey or colour image of frame k
+  // Ground-truth metric z-depth of frame k (CV_32F, 0 = no hit): the simulator only (empty
+  // otherwise); it feeds the simulated depth networks. Safe to call from another thread.
+  std::function<cv::Mat(size_t)> depth_gt;
   std::shared_ptr<const void> owner;                      // keeps the image source alive
 };
 

@@ -1,4 +1,5 @@
-// mdevio_vio: the baseline monocular VIO end to end (KLT frontend + sliding-window smoother).
+// The VIO program end to end (KLT/DIFT frontend, depth worker, sliding-window smoother): what
+// mdevio_vio and the per-variant example programs run (vio_runner.h).
 //
 //   mdevio_vio --sim rich_handheld --seed 1 --config config/sim_default.yaml
 //              --out traj.txt --timing timing.txt --gt-out gt.txt   (one command line)
@@ -10,6 +11,9 @@
 // initialization, a per-frame timing file, progress lines, and a final summary.
 // Configuration keys follow VINS-Mono's (docs/backend.md); values the file does not give come
 // from the sequence's calibration. Unknown keys and invalid values are errors naming the key.
+// Depth (docs/depth.md): `--variant` (or the key `variant`) picks the integration variant,
+// `--depth-source` (key `depth_source`) the provider; with --sim the simulator's stable network
+// is the default source of every variant but the baseline.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,12 +26,19 @@
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/core/utils/filesystem.hpp>
+
+#include "vio_runner.h"
 
 #include "camera_from_calibration.h"
 #include "mdevio/backend/sliding_window_estimator.h"
 #include "mdevio/datasets/euroc_reader.h"
 #include "mdevio/datasets/m3ed_reader.h"
 #include "mdevio/datasets/tartanair_reader.h"
+#include "mdevio/depth/depth_worker.h"
+#include "mdevio/depth/file_depth_provider.h"
+#include "mdevio/depth/onnx_depth_provider.h"
+#include "mdevio/depth/simulated_depth_provider.h"
 #include "mdevio/factors/so3.h"
 #include "mdevio/frontend/camera_model.h"
 #include "mdevio/frontend/klt_tracker.h"
@@ -36,7 +47,7 @@
 
 namespace {
 
-double Percentile(std::vector<double> v, double p) {
+double SortedPercentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
@@ -62,16 +73,82 @@ Eigen::Isometry3d PoseOf(const mdevio::ImuState& s) {
   return T;
 }
 
+mdevio::DepthKind KindOf(const std::string& kind) {
+  return kind == "metric" ? mdevio::DepthKind::kMetric : mdevio::DepthKind::kInverse;
+}
+
+// The provider the configuration asks for; null for "none".
+std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
+    const mdevio::vio::DepthSourceConfig& d, const mdevio::vio::VioInput& input,
+    const std::string& sequence_root, uint64_t seed, const std::string& config_path) {
+  using namespace mdevio::depth;
+  if (d.source == "none") return nullptr;
+  if (d.source == "sim_stable" || d.source == "sim_flicker") {
+    if (!input.depth_gt)
+      throw std::runtime_error(config_path + ": key 'depth_source': " + d.source +
+                               " needs the simulator's ground-truth depth (--sim); use files "
+                               "or onnx for datasets");
+    const mdevio::sim::DepthNetworkModel model = d.source == "sim_stable"
+                                                     ? mdevio::sim::StableModel()
+                                                     : mdevio::sim::FlickerModel();
+    // The frame of a stamp: the stamps are strictly increasing (vio_input.h).
+    auto gt = [&input](int64_t t_ns) {
+      const auto it = std::lower_bound(input.frame_t_ns.begin(), input.frame_t_ns.end(), t_ns);
+      if (it == input.frame_t_ns.end() || *it != t_ns)
+        throw std::runtime_error("no simulator frame at t_ns " + std::to_string(t_ns));
+      return input.depth_gt(static_cast<size_t>(it - input.frame_t_ns.begin()));
+    };
+    // A seed of its own per network, so stable and flicker runs of one sequence differ only in
+    // the network.
+    return std::make_unique<SimulatedDepthProvider>(
+        model, seed * 1000 + (d.source == "sim_stable" ? 11 : 12), gt);
+  }
+  if (d.source == "files") {
+    if (d.folder.empty())
+      throw std::runtime_error(config_path + ": depth_source files needs the key 'depth_folder'");
+    FileDepthProviderOptions fo;
+    fo.folder = d.folder;
+    // A relative folder is looked up in the sequence first (e.g. mav0/depth_stable).
+    if (!d.folder.empty() && d.folder[0] != '/' && !sequence_root.empty()) {
+      const std::string in_seq = sequence_root + "/" + d.folder;
+      if (std::ifstream(in_seq).good() || cv::utils::fs::isDirectory(in_seq)) fo.folder = in_seq;
+    }
+    fo.kind = KindOf(d.kind);
+    fo.source.png16_scale = d.png16_scale;
+    fo.source.max_time_difference_ns =
+        static_cast<int64_t>(std::llround(d.max_time_difference_s * 1e9));
+    fo.source.require_every_frame = false;
+    fo.image_size = cv::Size(input.camera.width, input.camera.height);
+    fo.latency_s = 0.0;
+    return std::make_unique<FileDepthProvider>(fo);
+  }
+  OnnxDepthOptions oo;
+  oo.model_path = d.onnx_model;
+  if (oo.model_path.empty())
+    throw std::runtime_error(config_path + ": depth_source onnx needs the key 'onnx_model'");
+  oo.input_side = d.onnx_input_side;
+  oo.output_kind = KindOf(d.kind);
+  return std::make_unique<OnnxDepthProvider>(oo);
+}
+
 }  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app{"mdevio_vio: monocular visual-inertial odometry (baseline smoother)"};
+namespace mdevio::vio {
+
+int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
+  const std::string program = fixed_variant
+                                  ? std::string("mdevio_") + VariantName(*fixed_variant)
+                                  : std::string("mdevio_vio");
+  CLI::App app{program + ": monocular visual-inertial odometry with learned depth priors" +
+               (fixed_variant ? std::string(" (variant ") + VariantName(*fixed_variant) + ")"
+                              : std::string())};
   std::string euroc, tartan, m3ed, m3ed_camchain, m3ed_imu_yaml, sim, config_path;
   std::string out_path = "traj.txt", timing_path, gt_path, shared_data = "../shared/data";
   uint64_t seed = 1;
   double duration_s = 0, sim_td_s = 0;
   double progress_every_s = 5.0;
   bool quiet = false;
+  std::string variant_name, depth_source;
   auto* src = app.add_option_group("sequence");
   src->add_option("--euroc", euroc, "EuRoC sequence root (folder holding mav0/)");
   src->add_option("--tartan", tartan, "TartanAir v1 or TartanGround trajectory folder (with imu/)");
@@ -92,10 +169,34 @@ int main(int argc, char** argv) {
   app.add_option("--shared-data", shared_data, "folder of the reference data (euroc_mav preset)");
   app.add_option("--progress", progress_every_s, "a progress line every this many sequence s");
   app.add_flag("--quiet", quiet, "no progress lines");
+  if (!fixed_variant)
+    app.add_option("--variant", variant_name,
+                   "integration variant: baseline, mdi, dr_mdi, orc_mdi, dr_orc_mdi, "
+                   "inverse_dift, metric_dift (overrides the key 'variant')");
+  app.add_option("--depth-source", depth_source,
+                 "depth maps: sim_stable, sim_flicker, files, onnx, none (overrides the key "
+                 "'depth_source')");
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const mdevio::vio::VioConfig cfg = mdevio::vio::LoadVioConfig(config_path);
+    mdevio::vio::VioConfig cfg = mdevio::vio::LoadVioConfig(config_path);
+    if (fixed_variant) cfg.variant = *fixed_variant;
+    else if (!variant_name.empty()) cfg.variant = ParseVariant(variant_name);
+    ApplyVariant(cfg.variant, &cfg.estimator, &cfg.tracker);
+    if (!depth_source.empty()) {
+      if (depth_source != "none" && depth_source != "sim_stable" &&
+          depth_source != "sim_flicker" && depth_source != "files" && depth_source != "onnx")
+        throw std::runtime_error("--depth-source must be sim_stable, sim_flicker, files, onnx "
+                                 "or none (got '" + depth_source + "')");
+      cfg.depth.source = depth_source;
+    }
+    const bool needs_depth = cfg.variant != Variant::kBaseline;
+    if (needs_depth && cfg.depth.source == "none") {
+      if (sim.empty())
+        throw std::runtime_error(std::string("variant ") + VariantName(cfg.variant) +
+                                 " needs depth maps: set depth_source (files or onnx)");
+      cfg.depth.source = "sim_stable";
+    }
     mdevio::vio::VioInput input;
     if (!sim.empty()) {
       input = mdevio::vio::InputFromSimulator(sim, seed, duration_s, shared_data);
@@ -143,8 +244,36 @@ int main(int argc, char** argv) {
       std::printf("realtime: 1: each solve is also capped at max_solver_time = %g s of wall "
                   "clock, so results depend on the machine's load\n", eo.max_solver_time_s);
     std::shared_ptr<const mdevio::CameraModel> camera = mdevio::CreateCameraModel(cam);
+    const std::string sequence_root = !euroc.empty() ? euroc : !tartan.empty() ? tartan : "";
+    std::unique_ptr<mdevio::depth::DepthProvider> provider =
+        needs_depth ? MakeProvider(cfg.depth, input, sequence_root, seed, config_path) : nullptr;
+    std::unique_ptr<mdevio::depth::DepthWorker> worker;
+    mdevio::DepthKind map_kind = mdevio::DepthKind::kInverse;
+    if (provider) {
+      map_kind = cfg.depth.source == "files" || cfg.depth.source == "onnx"
+                     ? KindOf(cfg.depth.kind)
+                     : mdevio::DepthKind::kInverse;
+      mdevio::depth::DepthWorkerOptions wo;
+      wo.mode = cfg.depth.mode == "live"   ? mdevio::depth::DepthWorkerMode::kLive
+                : cfg.depth.mode == "sync" ? mdevio::depth::DepthWorkerMode::kSynchronous
+                                           : mdevio::depth::DepthWorkerMode::kOffline;
+      wo.queue_capacity = cfg.depth.queue_capacity;
+      wo.latency_s = cfg.depth.latency_s;
+      const std::string provider_name = provider->name();
+      worker = std::make_unique<mdevio::depth::DepthWorker>(std::move(provider), wo);
+      std::printf("variant %s: depth from %s, %s worker, latency %.0f ms%s\n",
+                  VariantName(cfg.variant), provider_name.c_str(), cfg.depth.mode.c_str(),
+                  worker->latency_ns() * 1e-6,
+                  wo.mode == mdevio::depth::DepthWorkerMode::kOffline
+                      ? " (simulated in dataset time)"
+                      : "");
+    }
+    cfg.tracker.depth_kind = map_kind;
     mdevio::KltTracker tracker(cfg.tracker, camera);
     mdevio::backend::SlidingWindowEstimator estimator(eo, cfg.init);
+    const cv::Size image_size(cam.width, cam.height);
+    cv::Mat latest_map;  // the newest map delivered (DIFT tracks the next frame with it)
+    int64_t depth_priors_total = 0, ordinal_total = 0, mdi_total = 0, aligned_frames = 0;
 
     std::ofstream traj(out_path);
     if (!traj) throw std::runtime_error("cannot write --out " + out_path);
@@ -153,7 +282,9 @@ int main(int argc, char** argv) {
       timing.open(timing_path);
       if (!timing) throw std::runtime_error("cannot write --timing " + timing_path);
       timing << "# t_ns frontend_ms solve_ms marginalization_ms backend_ms features iterations "
-                "status(0 initializing, 1 tracking, 2 failure) td_s behind_camera solve_ok\n";
+                "status(0 initializing, 1 tracking, 2 failure) td_s behind_camera solve_ok "
+                "depth_priors ordinal_priors mdi_initialized alignment_s alignment_t "
+                "frames_with_map\n";
     }
     if (!gt_path.empty()) {
       std::ofstream gt(gt_path);
@@ -220,10 +351,22 @@ int main(int argc, char** argv) {
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_img0)
               .count();
       const std::clock_t cpu_frame0 = std::clock();
+      if (worker) {
+        // The worker sees the frame now; whatever became usable by this frame's time reaches
+        // the estimator (offline: in dataset time, so the run repeats).
+        worker->Submit(image, t_img);
+        for (mdevio::depth::DepthPrediction& p : worker->TakeReady(t_img)) {
+          if (p.map.empty()) continue;  // counted by the worker
+          estimator.AddDepthMap(p.t_ns, p.map, p.kind, image_size);
+          latest_map = p.map;
+        }
+      }
       const auto t_fe = std::chrono::steady_clock::now();
       const Eigen::Matrix3d R_c = R_i_c.transpose() * R_prev_cur_i * R_i_c;
-      const mdevio::FeatureFrame& ff = t_prev_imu < 0 ? tracker.TrackFrame(t_img, image)
-                                                      : tracker.TrackFrame(t_img, image, R_c);
+      const cv::Mat dift_map = cfg.tracker.dift.enabled ? latest_map : cv::Mat();
+      const mdevio::FeatureFrame& ff = t_prev_imu < 0
+                                           ? tracker.TrackFrame(t_img, image, dift_map)
+                                           : tracker.TrackFrame(t_img, image, R_c, dift_map);
       t_prev_imu = t_imu;
       const double fe_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_fe)
@@ -233,6 +376,10 @@ int main(int argc, char** argv) {
       ++frames_done;
       frontend_ms.push_back(fe_ms);
       if (out.initialized) backend_ms.push_back(out.total_ms);
+      depth_priors_total += out.depth_priors;
+      ordinal_total += out.ordinal_priors;
+      mdi_total += out.mdi_initialized;
+      aligned_frames += out.initialized && out.alignment_valid ? 1 : 0;
       if (out.just_initialized && init_t < 0) init_t = t_img;
       if (out.just_initialized && tracked_any) {
         std::printf("[%8.2f s] re-initialized, %s", (t_img - first_t) * 1e-9,
@@ -265,7 +412,9 @@ int main(int argc, char** argv) {
                << " " << out.total_ms << " " << ff.features.size() << " "
                << out.solver_iterations << " " << (out.failure ? 2 : out.initialized ? 1 : 0)
                << " " << out.td_s << " " << out.features_behind_camera << " "
-               << (out.solve_failed ? 0 : 1) << "\n";
+               << (out.solve_failed ? 0 : 1) << " " << out.depth_priors << " "
+               << out.ordinal_priors << " " << out.mdi_initialized << " " << out.alignment_s
+               << " " << out.alignment_t << " " << out.window_frames_with_map << "\n";
       const double t_rel = (t_img - first_t) * 1e-9;
       if (!quiet && t_rel >= next_progress_s) {
         next_progress_s += progress_every_s;
@@ -307,17 +456,40 @@ int main(int argc, char** argv) {
                   T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(),
                   q.z(), q.w());
     }
+    std::printf("  variant %s\n", VariantName(cfg.variant));
+    if (worker) {
+      worker->Stop();
+      const mdevio::depth::DepthWorkerStats ws = worker->stats();
+      const mdevio::backend::DepthMapStats& ms = estimator.depth_map_stats();
+      std::printf("  depth worker (%s): %lld submitted, %lld dropped (queue), %lld failed, %lld "
+                  "empty; compute %.1f ms mean, %.1f ms 95%%; frames with a usable map %.0f%%\n",
+                  worker->provider().name().c_str(), static_cast<long long>(ws.submitted),
+                  static_cast<long long>(ws.dropped), static_cast<long long>(ws.failed),
+                  static_cast<long long>(ws.empty_maps), ws.compute_ms_mean, ws.compute_ms_p95,
+                  100.0 * ws.UsableMapShare(frames_done));
+      std::printf("  depth maps in the estimator: %lld sampled into window frames, %lld too "
+                  "late (frame gone)\n", static_cast<long long>(ms.attached),
+                  static_cast<long long>(ms.too_late));
+      const double n = std::max<double>(1.0, static_cast<double>(backend_ms.size()));
+      std::printf("  depth priors per tracked frame: r_D %.1f, r_O %.1f; MDI initialized %lld "
+                  "features; alignment valid on %.0f%% of tracked frames (s %.4f, t %.4f at "
+                  "the end)\n", depth_priors_total / n, ordinal_total / n,
+                  static_cast<long long>(mdi_total), 100.0 * aligned_frames / n,
+                  estimator.alignment().s(), estimator.alignment().t());
+    }
     std::printf("  backend ms per frame: median %.2f, 95%% %.2f (%zu frames)\n",
-                Percentile(backend_ms, 0.5), Percentile(backend_ms, 0.95), backend_ms.size());
-    std::printf("  frontend ms per frame: median %.2f, 95%% %.2f\n", Percentile(frontend_ms, 0.5),
-                Percentile(frontend_ms, 0.95));
+                SortedPercentile(backend_ms, 0.5), SortedPercentile(backend_ms, 0.95), backend_ms.size());
+    std::printf("  frontend ms per frame: median %.2f, 95%% %.2f\n", SortedPercentile(frontend_ms, 0.5),
+                SortedPercentile(frontend_ms, 0.95));
     std::printf("  image load/render: %.1f s (excluded below)\n", image_ms_total * 1e-3);
     std::printf("  CPU time %.1f s in total, wall %.1f s; frontend + backend CPU %.1f s = %.2fx the "
                 "sequence duration (%.1f s)\n",
                 cpu_s, wall_s, pipeline_cpu_s, seq_s > 0 ? pipeline_cpu_s / seq_s : 0.0, seq_s);
     return init_t >= 0 ? 0 : 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "mdevio_vio: error: %s\n", e.what());
+    std::fprintf(stderr, "%s: error: %s\n", program.c_str(), e.what());
     return 1;
   }
 }
+
+}  // namespace mdevio::vio

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "mdevio/depth/depth_prior_options.h"
 #include "mdevio/factors/imu_preintegration.h"
 #include "mdevio/factors/reprojection_factor.h"
 
@@ -106,6 +107,10 @@ struct EstimatorOptions {
   bool reinit_from_bridge = true;
   double bridge_velocity_sigma_mps = 0.05;
   double bridge_velocity_sigma_growth = 0.1;  // m/s per s of dead reckoning
+
+  // Monocular depth priors (MDI, r_D, r_O): all off = the baseline. Depth maps reach the
+  // estimator through SlidingWindowEstimator::AddDepthMap.
+  depth::DepthPriorOptions depth;
 
   void Validate() const;  // throws std::invalid_argument naming the field
 };

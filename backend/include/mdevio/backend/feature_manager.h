@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <unordered_map>
 #include <vector>
@@ -32,12 +33,20 @@ struct FeatureObservation {
   // (normalized units per second) and the offset estimate in use when it was stored.
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
   double td_meas = 0.0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // distorted image position, px
+  // The depth network's inverse depth at the feature in this frame (relative: up to an affine
+  // map; 1/z for metric maps), NaN until the frame's map arrives (depth_prior_options.h):
+  // mde from the 3x3 median (depth residuals, alignment, ordinal pairs), mde_max the largest
+  // in the 5x5 patch (MDI: favours the foreground at depth edges).
+  double mde = std::numeric_limits<double>::quiet_NaN();
+  double mde_max = std::numeric_limits<double>::quiet_NaN();
 };
 
 // One observation handed to AddFrame().
 struct NewObservation {
   Eigen::Vector3d point = Eigen::Vector3d::UnitZ();    // normalized (x, y, 1)
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  // normalized units per second
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();     // px (for sampling depth maps)
 };
 
 struct Feature {
@@ -46,6 +55,8 @@ struct Feature {
   double inv_depth[1] = {0.0};                   // the Ceres block (1 / z in the anchor camera)
   bool has_depth = false;
   bool in_problem = false;  // inv_depth is a parameter block of the estimator's problem
+  bool depth_from_mde = false;  // the depth came from the network (MDI), not triangulation
+  ceres::ResidualBlockId depth_residual = nullptr;  // r_D in the problem, if any
 
   int64_t anchor_frame() const { return observations.front().frame_id; }
   const FeatureObservation* Find(int64_t frame_id) const;

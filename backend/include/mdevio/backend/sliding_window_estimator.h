@@ -36,14 +36,17 @@
 
 #include <Eigen/Geometry>
 #include <ceres/loss_function.h>
+#include <opencv2/core.hpp>
 #include <ceres/problem.h>
 
 #include "mdevio/backend/estimator_options.h"
 #include "mdevio/backend/feature_manager.h"
 #include "mdevio/backend/initializer.h"
+#include "mdevio/depth/affine_alignment.h"
 #include "mdevio/factors/imu_preintegration.h"
 #include "mdevio/factors/marginalization.h"
 #include "mdevio/factors/pose_manifold.h"
+#include "mdevio/frontend/depth_map.h"
 #include "mdevio/frontend/feature_frame.h"
 
 namespace mdevio::backend {
@@ -92,6 +95,24 @@ struct EstimatorFrameOutput {
   // started (the IMU prediction for the newest frame); solve_message says why.
   bool solve_failed = false;
   std::string solve_message;
+
+  // Depth priors (EstimatorOptions::depth), as used in this frame's solve.
+  bool alignment_valid = false;      // an affine alignment (s, t) is in use
+  double alignment_s = 0.0, alignment_t = 0.0;
+  int alignment_correspondences = 0, alignment_inliers = 0;
+  std::string alignment_refused;     // why this frame's fit was refused (EMA state kept)
+  int mdi_initialized = 0;           // features given their depth by MDI
+  int depth_priors = 0;              // r_D residuals
+  int depth_gated_out = 0;           // features with a network value whose prior the gate dropped
+  int ordinal_priors = 0;            // r_O residuals
+  int window_frames_with_map = 0;
+};
+
+// Totals over a run of how depth maps reached the estimator.
+struct DepthMapStats {
+  int64_t attached = 0;   // sampled into a window frame
+  int64_t too_late = 0;   // arrived after their frame had left the window (unused)
+  int64_t pending_dropped = 0;  // arrived before their frame, which never came
 };
 
 class SlidingWindowEstimator {
@@ -117,6 +138,16 @@ class SlidingWindowEstimator {
   const FeatureManager& feature_manager() const { return features_; }
   Eigen::Isometry3d T_b_c() const;
   double td_s() const { return td_[0]; }  // IMU time = image time + td
+  // The depth map of the frame whose FeatureFrame::t_ns is image_t_ns (the depth worker's result
+  // for it), before or after that frame's ProcessFrame. map: CV_32FC1 of `kind`, any size with
+  // the image's aspect ratio; image_size: the tracked image's size. The network's values at the
+  // frame's features are sampled and kept with their observations (feature_manager.h).
+  // Returns false when the frame has already left the window (the map is then unused). Throws
+  // std::invalid_argument for an empty or malformed map.
+  bool AddDepthMap(int64_t image_t_ns, const cv::Mat& map, DepthKind kind,
+                   const cv::Size& image_size);
+  const DepthMapStats& depth_map_stats() const { return depth_map_stats_; }
+  const depth::AffineAlignment& alignment() const { return alignment_; }
   // Solves the current problem again (tests: a converged solve of the same window).
   void SolveToConvergence(int max_iterations);
   // Tests: with false, marginalization removes blocks but adds no prior.
@@ -166,6 +197,15 @@ class SlidingWindowEstimator {
   void Marginalize(const std::vector<double*>& blocks,
                    const std::function<bool(ceres::ResidualBlockId)>& include);
   int RepropagateIfNeeded();
+  // Depth priors (depth_prior_options.h). Samples the network at frame f's observations.
+  void SampleDepthMap(Frame* f, const cv::Mat& map, DepthKind kind, const cv::Size& image_size);
+  // Affine alignment over the window, then MDI for features triangulation could not place.
+  void AlignDepthAndInitialize(EstimatorFrameOutput* out);
+  // r_D for gated features and r_O for selected pairs (after the previous frame's are removed).
+  void AddDepthResiduals(EstimatorFrameOutput* out);
+  void RemoveDepthResiduals();
+  // A feature's inverse-depth block left the problem: its depth residuals went with it.
+  void ForgetDepthResiduals(int64_t feature_id);
   CameraPoses CameraPosesOfWindow() const;
   static ImuState StateOf(const Frame& f);
   static void SetState(const ImuState& s, Frame* f);
@@ -194,6 +234,20 @@ class SlidingWindowEstimator {
   PoseManifold pose_manifold_;
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<ceres::ResidualBlockId> priors_;  // marginalization and gauge priors
+
+  depth::AffineAlignment alignment_;
+  struct OrdinalResidual {
+    int64_t near_id, far_id;
+    ceres::ResidualBlockId id;
+  };
+  std::vector<OrdinalResidual> ordinal_residuals_;
+  struct PendingMap {
+    cv::Mat map;
+    DepthKind kind;
+    cv::Size image_size;
+  };
+  std::map<int64_t, PendingMap> pending_maps_;  // by image stamp, for frames not yet processed
+  DepthMapStats depth_map_stats_;
 };
 
 }  // namespace mdevio::backend

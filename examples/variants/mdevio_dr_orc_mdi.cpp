@@ -1,0 +1,9 @@
+// mdevio_dr_orc_mdi — DR+OrC+MDI: MDI, r_D and r_O together.
+// The variant is fixed; everything else is mdevio_vio's (same options and configuration keys):
+//   mdevio_dr_orc_mdi --sim lowtex_corridor --config config/sim_default.yaml --out traj.txt
+// Its one switch, as the configuration would set it: `variant: dr_orc_mdi` (vio_config.h ApplyVariant).
+#include "vio_runner.h"
+
+int main(int argc, char** argv) {
+  return mdevio::vio::RunVio(argc, argv, mdevio::vio::Variant::kDrOrcMdi);
+}
