@@ -1,2 +1,3 @@
 mdevio_add_test(test_feature_manager mdevio::backend)
 mdevio_add_test(test_sliding_window_estimator mdevio::backend)
+mdevio_add_test(test_depth_priors_in_estimator mdevio::backend)
