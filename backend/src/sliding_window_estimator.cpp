@@ -56,6 +56,9 @@ struct SlidingWindowEstimator::Frame {
   int64_t t_ns = 0;        // IMU clock
   int64_t image_t_ns = 0;  // the FeatureFrame's stamp (depth maps are matched by it)
   bool has_map = false;    // a depth map was sampled into its observations
+  // Per-frame affine alignment of that map (AffineAlignmentOptions::per_frame).
+  bool align_tried = false, aligned = false;
+  double align_s = 0.0, align_t = 0.0;
   double pose[7] = {0, 0, 0, 0, 0, 0, 1};
   double speed_bias[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   // From the previous window frame to this one: raw samples (for merging) and the integral.
@@ -83,6 +86,8 @@ SlidingWindowEstimator::SlidingWindowEstimator(const EstimatorOptions& options,
   }
   SetPose(options_.T_b_c, T_b_c_);
   td_[0] = options_.td_s;
+  if (options_.depth.depth_huber > 0.0)
+    depth_huber_ = std::make_unique<ceres::HuberLoss>(options_.depth.depth_huber);
 }
 
 SlidingWindowEstimator::~SlidingWindowEstimator() = default;
@@ -833,33 +838,105 @@ void SlidingWindowEstimator::SampleDepthMap(Frame* f, const cv::Mat& map, DepthK
   ++depth_map_stats_.attached;
 }
 
+double SlidingWindowEstimator::RaySpanCos(const Feature& f, const CameraPoses& poses) {
+  // Cosine of the angle between the anchor's ray and the newest observation's, in the world.
+  const FeatureObservation& a = f.observations.front();
+  const FeatureObservation& b = f.observations.back();
+  const Eigen::Vector3d r0 = poses.at(a.frame_id).linear() * a.point.normalized();
+  const Eigen::Vector3d r1 = poses.at(b.frame_id).linear() * b.point.normalized();
+  return r0.dot(r1);
+}
+
+bool SlidingWindowEstimator::FrameAffine(const Frame& f, double* s, double* t) const {
+  if (!f.has_map) return false;
+  if (options_.depth.alignment.per_frame) {
+    if (!f.aligned) return false;
+    *s = f.align_s;
+    *t = f.align_t;
+    return true;
+  }
+  if (!alignment_.valid()) return false;
+  *s = alignment_.s();
+  *t = alignment_.t();
+  return true;
+}
+
+double SlidingWindowEstimator::AlignedValue(const FeatureObservation& o) const {
+  double s = 0, t = 0;
+  if (!std::isfinite(o.mde) || !FrameAffine(*frames_by_id_.at(o.frame_id), &s, &t))
+    return std::nan("");
+  return s * o.mde + t;
+}
+
 void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) {
   const depth::DepthPriorOptions& d = options_.depth;
   for (const auto& f : window_) out->window_frames_with_map += f->has_map ? 1 : 0;
-  // Correspondences: features the geometry placed (not MDI's, which would be circular), seen
-  // often enough for their depth to mean something, with the network's value at their anchor.
-  std::vector<depth::DepthCorrespondence> corr;
-  for (const auto& [id, feat] : features_.features()) {
-    if (!feat.in_problem || feat.depth_from_mde || feat.observations.size() < 3) continue;
-    const double m = feat.observations.front().mde;
-    if (std::isfinite(m)) corr.push_back({m, feat.inv_depth[0]});
+  const CameraPoses poses = CameraPosesOfWindow();
+  const double cos_align = std::cos(d.alignment.min_ray_angle_deg * M_PI / 180.0);
+  // Correspondences (network value, inverse depth) in the camera of `frame` (per_frame) or in
+  // each feature's anchor (the window-wide fit of the paper): features the geometry placed (not
+  // MDI's, which would be circular), seen often enough for their depth to mean something.
+  auto correspondences = [&](const Frame* frame) {
+    std::vector<depth::DepthCorrespondence> corr;
+    for (const auto& [id, feat] : features_.features()) {
+      if (!feat.in_problem || feat.depth_from_mde || feat.observations.size() < 3 ||
+          RaySpanCos(feat, poses) > cos_align)
+        continue;
+      const FeatureObservation* o = frame ? feat.Find(frame->id) : &feat.observations.front();
+      if (!o || !std::isfinite(o->mde)) continue;
+      double lambda = feat.inv_depth[0];
+      if (frame && o->frame_id != feat.anchor_frame()) {
+        const Eigen::Vector3d X = poses.at(o->frame_id).inverse() *
+                                  (poses.at(feat.anchor_frame()) *
+                                   (feat.observations.front().point / feat.inv_depth[0]));
+        if (!(X.z() > options_.features.min_depth_m)) continue;
+        lambda = 1.0 / X.z();
+      }
+      corr.push_back({o->mde, lambda});
+    }
+    return corr;
+  };
+  auto report = [&](const depth::AffineFit& fit) {
+    out->alignment_correspondences = fit.num_correspondences;
+    out->alignment_inliers = fit.num_inliers;
+    out->alignment_refused = fit.ok ? "" : fit.refused;
+  };
+  // An MDI depth joins the correspondences once the geometry carries it (its rays span
+  // min_ray_angle_deg); else, with MDI initializing most new features, the fit would starve.
+  for (auto& [id, feat] : features_.features())
+    if (feat.depth_from_mde && feat.in_problem && RaySpanCos(feat, poses) <= cos_align)
+      feat.depth_from_mde = false;
+  if (d.alignment.per_frame) {
+    // Each map gets its own (s, t) when first used, the EMA running over the maps in time order:
+    // networks normalize every frame on its own content, so one (s, t) for the window is off by
+    // the frame-to-frame change of that normalization (docs/depth.md). A map whose own fit is
+    // refused is not used at all: an older (s, t) would be wrong for it.
+    for (auto& f : window_) {
+      if (!f->has_map || f->align_tried) continue;
+      f->align_tried = true;
+      const depth::AffineFit fit = alignment_.Update(correspondences(f.get()));
+      report(fit);
+      if (!fit.ok) continue;
+      f->aligned = true;
+      f->align_s = alignment_.s();
+      f->align_t = alignment_.t();
+    }
+  } else {
+    report(alignment_.Update(correspondences(nullptr)));
   }
-  const depth::AffineFit fit = alignment_.Update(corr);
-  out->alignment_correspondences = fit.num_correspondences;
-  out->alignment_inliers = fit.num_inliers;
-  if (!fit.ok) out->alignment_refused = fit.refused;
   out->alignment_valid = alignment_.valid();
   out->alignment_s = alignment_.s();
   out->alignment_t = alignment_.t();
-  if (!d.mdi || !alignment_.valid()) return;
-  const CameraPoses poses = CameraPosesOfWindow();
+  if (!d.mdi) return;
   const double min_depth = options_.features.min_depth_m;
   for (auto& [id, feat] : features_.features()) {
     if (feat.has_depth || feat.observations.size() < 2) continue;
     const FeatureObservation& a = feat.observations.front();
     const FeatureObservation& j = feat.observations.back();
-    if (!std::isfinite(a.mde_max)) continue;
-    const double lambda = alignment_.Apply(a.mde_max);
+    double s = 0, t = 0;
+    if (!std::isfinite(a.mde_max) || !FrameAffine(*frames_by_id_.at(a.frame_id), &s, &t))
+      continue;
+    const double lambda = s * a.mde_max + t;
     if (!(lambda > 1.0 / options_.features.max_depth_m && lambda < 1.0 / min_depth)) continue;
     const Eigen::Isometry3d T_cj_ca = poses.at(j.frame_id).inverse() * poses.at(a.frame_id);
     if (!(depth::MdiReprojectionErrorPx(a.point, lambda, T_cj_ca, j.point,
@@ -874,22 +951,24 @@ void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) 
 
 void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
   const depth::DepthPriorOptions& d = options_.depth;
-  if (!alignment_.valid()) return;
   const CameraPoses poses = CameraPosesOfWindow();
   const double min_depth = options_.features.min_depth_m;
   if (d.depth_residuals && d.w_D > 0.0) {
+    const double cos_align = std::cos(d.alignment.min_ray_angle_deg * M_PI / 180.0);
     std::vector<double> carried;
     for (auto& [id, feat] : features_.features()) {
       if (!feat.in_problem) continue;
       const FeatureObservation& a = feat.observations.front();
-      if (!std::isfinite(a.mde) || !(alignment_.Apply(a.mde) > 0.0)) continue;
+      double s = 0, t = 0;
+      if (!std::isfinite(a.mde) || !FrameAffine(*frames_by_id_.at(a.frame_id), &s, &t) ||
+          !(s * a.mde + t > 0.0))
+        continue;
       // Each observation's aligned prediction, carried to the anchor camera (the state's frame),
       // so that the spread measures the network, not the camera's motion.
       carried.clear();
       const Eigen::Isometry3d T_ca_w = poses.at(a.frame_id).inverse();
       for (const FeatureObservation& o : feat.observations) {
-        if (!std::isfinite(o.mde)) continue;
-        const double l = alignment_.Apply(o.mde);
+        const double l = AlignedValue(o);
         if (!(l > 0.0)) continue;
         const Eigen::Vector3d X = T_ca_w * (poses.at(o.frame_id) * (o.point / l));
         if (X.z() > min_depth) carried.push_back(1.0 / X.z());
@@ -899,8 +978,14 @@ void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
         ++out->depth_gated_out;
         continue;
       }
+      const double target = s * a.mde + t;
+      if (d.geometric_check && !feat.depth_from_mde && RaySpanCos(feat, poses) <= cos_align &&
+          std::abs(feat.inv_depth[0] - target) > d.alignment.inlier_ratio * feat.inv_depth[0]) {
+        ++out->depth_disagreeing;
+        continue;
+      }
       feat.depth_residual = problem_->AddResidualBlock(
-          new DepthPriorFactor(a.mde, alignment_.s(), alignment_.t(), d.w_D, w_gate), nullptr,
+          new DepthPriorFactor(a.mde, s, t, d.w_D, w_gate), depth_huber_.get(),
           feat.inv_depth);  // eq. 6
       ++out->depth_priors;
     }

@@ -17,12 +17,13 @@ bool IsInlier(const DepthCorrespondence& c, double s, double t, double ratio) {
 }  // namespace
 
 AffineFit FitAffineLeastSquares(const std::vector<DepthCorrespondence>& c) {
-  // min sum w (lambda - s d - t)^2, w = 1 / lambda^2: the 2x2 normal equations.
+  // min sum (lambda - s d - t)^2: the 2x2 normal equations. Unweighted: a triangulated inverse
+  // depth has about the same absolute error at any depth (sigma_px / (f baseline)).
   AffineFit fit;
   double sw = 0, sd = 0, sl = 0, sdd = 0, sdl = 0;
   for (const DepthCorrespondence& x : c) {
     if (!Usable(x)) continue;
-    const double w = 1.0 / (x.lambda * x.lambda);
+    const double w = 1.0;
     sw += w;
     sd += w * x.d;
     sl += w * x.lambda;

@@ -21,6 +21,8 @@ bool Finite(double v) { return std::isfinite(v); }
 void AffineAlignmentOptions::Validate() const {
   Require(min_correspondences >= 3, "depth.alignment.min_correspondences", min_correspondences,
           "must be >= 3");
+  Require(Finite(min_ray_angle_deg) && min_ray_angle_deg >= 0.0 && min_ray_angle_deg < 90.0,
+          "depth.alignment.min_ray_angle_deg", min_ray_angle_deg, "must be in [0, 90)");
   Require(ransac_iterations >= 1, "depth.alignment.ransac_iterations", ransac_iterations,
           "must be >= 1");
   Require(Finite(inlier_ratio) && inlier_ratio > 0.0 && inlier_ratio < 1.0,
@@ -38,6 +40,8 @@ void DepthPriorOptions::Validate() const {
   Require(Finite(gamma) && gamma >= 0.0, "depth.gamma", gamma, "must be finite and >= 0");
   Require(min_gate_samples >= 2, "depth.min_gate_samples", min_gate_samples, "must be >= 2");
   Require(Finite(w_D) && w_D >= 0.0, "depth.w_D", w_D, "must be finite and >= 0");
+  Require(Finite(depth_huber) && depth_huber >= 0.0, "depth.depth_huber", depth_huber,
+          "must be finite and >= 0");
   Require(Finite(tau_px) && tau_px > 0.0, "depth.tau_px", tau_px, "must be positive");
   Require(Finite(w_O) && w_O >= 0.0, "depth.w_O", w_O, "must be finite and >= 0");
   Require(Finite(tau_dist_px) && tau_dist_px > 0.0, "depth.tau_dist_px", tau_dist_px,

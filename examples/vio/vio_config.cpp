@@ -257,7 +257,7 @@ VioConfig LoadVioConfig(const std::string& file) {
       }
     } else if (key == "depth_source") {
       c.depth.source =
-          OneOf(v, file, key, {"none", "sim_stable", "sim_flicker", "files", "onnx"});
+          OneOf(v, file, key, {"none", "sim_stable", "sim_flicker", "sim_oracle", "files", "onnx"});
     } else if (key == "depth_mode") {
       c.depth.mode = OneOf(v, file, key, {"offline", "live", "sync"});
     } else if (key == "depth_latency") {
@@ -279,6 +279,10 @@ VioConfig LoadVioConfig(const std::string& file) {
       if (c.depth.onnx_input_side % 14 != 0) ConfigError(file, key, "must be a multiple of 14");
     } else if (key == "depth_weight") {  // w_D
       e.depth.w_D = NonNegative(v, file, key);
+    } else if (key == "depth_huber") {
+      e.depth.depth_huber = NonNegative(v, file, key);
+    } else if (key == "depth_geometric_check") {
+      e.depth.geometric_check = Flag(v, file, key);
     } else if (key == "ordinal_weight") {  // w_O
       e.depth.w_O = NonNegative(v, file, key);
     } else if (key == "variance_gate") {
@@ -297,10 +301,14 @@ VioConfig LoadVioConfig(const std::string& file) {
       e.depth.eps_ratio = NonNegative(v, file, key);
     } else if (key == "max_ordinal_pairs") {
       e.depth.max_ordinal_pairs = Integer(v, file, key, 0);
+    } else if (key == "alignment_per_frame") {
+      e.depth.alignment.per_frame = Flag(v, file, key);
     } else if (key == "alignment_alpha") {
       e.depth.alignment.alpha = Positive(v, file, key);
     } else if (key == "alignment_inlier_ratio") {
       e.depth.alignment.inlier_ratio = Positive(v, file, key);
+    } else if (key == "alignment_min_ray_angle") {
+      e.depth.alignment.min_ray_angle_deg = NonNegative(v, file, key);
     } else if (key == "alignment_min_correspondences") {
       e.depth.alignment.min_correspondences = Integer(v, file, key, 3);
     } else {

@@ -27,7 +27,9 @@ void ApplyVariant(Variant v, backend::EstimatorOptions* e, KltTrackerOptions* t)
 
 // Where depth maps come from and how the worker runs them (depth_provider.h, depth_worker.h).
 struct DepthSourceConfig {
-  // "none", "sim_stable", "sim_flicker" (simulator input only), "files", "onnx".
+  // "none", "sim_stable", "sim_flicker", "sim_oracle" (simulator input only), "files", "onnx".
+  // sim_oracle: the ground truth's inverse depth, normalized per frame by its median and shifted
+  // (an affine-invariant network without any error): the upper bound of what priors can give.
   std::string source = "none";
   std::string mode = "offline";  // "offline" (dataset-time latency), "live", "sync"
   double latency_s = -1.0;       // < 0: the provider's (sim 44/12 ms, onnx 44 ms, files 0)

@@ -83,14 +83,26 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
     const std::string& sequence_root, uint64_t seed, const std::string& config_path) {
   using namespace mdevio::depth;
   if (d.source == "none") return nullptr;
-  if (d.source == "sim_stable" || d.source == "sim_flicker") {
+  if (d.source == "sim_stable" || d.source == "sim_flicker" || d.source == "sim_oracle") {
     if (!input.depth_gt)
       throw std::runtime_error(config_path + ": key 'depth_source': " + d.source +
                                " needs the simulator's ground-truth depth (--sim); use files "
                                "or onnx for datasets");
-    const mdevio::sim::DepthNetworkModel model = d.source == "sim_stable"
-                                                     ? mdevio::sim::StableModel()
-                                                     : mdevio::sim::FlickerModel();
+    mdevio::sim::DepthNetworkModel model = d.source == "sim_flicker"
+                                               ? mdevio::sim::FlickerModel()
+                                               : mdevio::sim::StableModel();
+    if (d.source == "sim_oracle") {
+      // Every error term off: only the per-frame median normalization and the shift remain.
+      model.name = "oracle_affine";
+      model.distortion_sigma = 0;
+      model.edge_dilation_px = 0;
+      model.edge_blur_sigma_px = 0;
+      model.texture_copy_gain = 0;
+      model.gamma_sigma = 0;
+      model.pixel_noise_sigma = 0;
+      model.log_scale_sigma = 0;
+      model.shift_sigma = 0;
+    }
     // The frame of a stamp: the stamps are strictly increasing (vio_input.h).
     auto gt = [&input](int64_t t_ns) {
       const auto it = std::lower_bound(input.frame_t_ns.begin(), input.frame_t_ns.end(), t_ns);
@@ -101,7 +113,8 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
     // A seed of its own per network, so stable and flicker runs of one sequence differ only in
     // the network.
     return std::make_unique<SimulatedDepthProvider>(
-        model, seed * 1000 + (d.source == "sim_stable" ? 11 : 12), gt);
+        model, seed * 1000 + (d.source == "sim_stable" ? 11 : d.source == "sim_flicker" ? 12 : 13),
+        gt);
   }
   if (d.source == "files") {
     if (d.folder.empty())
@@ -185,9 +198,10 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
     ApplyVariant(cfg.variant, &cfg.estimator, &cfg.tracker);
     if (!depth_source.empty()) {
       if (depth_source != "none" && depth_source != "sim_stable" &&
-          depth_source != "sim_flicker" && depth_source != "files" && depth_source != "onnx")
-        throw std::runtime_error("--depth-source must be sim_stable, sim_flicker, files, onnx "
-                                 "or none (got '" + depth_source + "')");
+          depth_source != "sim_flicker" && depth_source != "sim_oracle" &&
+          depth_source != "files" && depth_source != "onnx")
+        throw std::runtime_error("--depth-source must be sim_stable, sim_flicker, sim_oracle, "
+                                 "files, onnx or none (got '" + depth_source + "')");
       cfg.depth.source = depth_source;
     }
     const bool needs_depth = cfg.variant != Variant::kBaseline;
@@ -284,7 +298,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
       timing << "# t_ns frontend_ms solve_ms marginalization_ms backend_ms features iterations "
                 "status(0 initializing, 1 tracking, 2 failure) td_s behind_camera solve_ok "
                 "depth_priors ordinal_priors mdi_initialized alignment_s alignment_t "
-                "frames_with_map\n";
+                "frames_with_map alignment_correspondences alignment_inliers depth_gated_out\n";
     }
     if (!gt_path.empty()) {
       std::ofstream gt(gt_path);
@@ -414,7 +428,9 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                << " " << out.td_s << " " << out.features_behind_camera << " "
                << (out.solve_failed ? 0 : 1) << " " << out.depth_priors << " "
                << out.ordinal_priors << " " << out.mdi_initialized << " " << out.alignment_s
-               << " " << out.alignment_t << " " << out.window_frames_with_map << "\n";
+               << " " << out.alignment_t << " " << out.window_frames_with_map << " "
+               << out.alignment_correspondences << " " << out.alignment_inliers << " "
+               << out.depth_gated_out << "\n";
       const double t_rel = (t_img - first_t) * 1e-9;
       if (!quiet && t_rel >= next_progress_s) {
         next_progress_s += progress_every_s;

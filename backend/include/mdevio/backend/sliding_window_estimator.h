@@ -104,6 +104,7 @@ struct EstimatorFrameOutput {
   int mdi_initialized = 0;           // features given their depth by MDI
   int depth_priors = 0;              // r_D residuals
   int depth_gated_out = 0;           // features with a network value whose prior the gate dropped
+  int depth_disagreeing = 0;         // ... dropped because the geometry says otherwise
   int ordinal_priors = 0;            // r_O residuals
   int window_frames_with_map = 0;
 };
@@ -199,6 +200,12 @@ class SlidingWindowEstimator {
   int RepropagateIfNeeded();
   // Depth priors (depth_prior_options.h). Samples the network at frame f's observations.
   void SampleDepthMap(Frame* f, const cv::Mat& map, DepthKind kind, const cv::Size& image_size);
+  // Cosine of the angle spanned by a feature's rays (anchor and newest observation).
+  static double RaySpanCos(const Feature& f, const CameraPoses& poses);
+  // The (s, t) that aligns frame f's map; false when there is none yet.
+  bool FrameAffine(const Frame& f, double* s, double* t) const;
+  // s d + t of an observation's network value in its frame's alignment; NaN when unavailable.
+  double AlignedValue(const FeatureObservation& o) const;
   // Affine alignment over the window, then MDI for features triangulation could not place.
   void AlignDepthAndInitialize(EstimatorFrameOutput* out);
   // r_D for gated features and r_O for selected pairs (after the previous frame's are removed).
@@ -231,6 +238,7 @@ class SlidingWindowEstimator {
   std::optional<ImuState> bridge_;
   int64_t bridge_t_ns_ = 0, bridge_start_ns_ = 0;
   ceres::HuberLoss huber_;
+  std::unique_ptr<ceres::HuberLoss> depth_huber_;  // on r_D (DepthPriorOptions::depth_huber)
   PoseManifold pose_manifold_;
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<ceres::ResidualBlockId> priors_;  // marginalization and gauge priors

@@ -3,8 +3,9 @@
 //
 // Per solve: correspondences (d_i network value, lambda_i triangulated inverse depth) over the
 // window; RANSAC on 2-point samples keeps only s > 0 hypotheses and scores by relative inlier
-// count; the inliers get a closed-form least-squares fit weighted by 1 / lambda^2 (relative
-// errors, so near points do not dominate); the fit updates the state by an EMA (eq. 5). A fit is
+// count; the inliers get a closed-form least-squares fit (unweighted: a triangulated inverse
+// depth has about the same absolute error at any depth); the fit updates the state by an EMA
+// (eq. 5). A fit is
 // refused, with the reason, when there are too few correspondences or inliers, or s <= 0.
 //
 // Thread safety: none (one owner; RANSAC's sampler is a member, so runs repeat).
@@ -37,7 +38,7 @@ struct AffineFit {
 AffineFit FitAffine(const std::vector<DepthCorrespondence>& c, const AffineAlignmentOptions& o,
                     std::mt19937_64* rng);
 
-// The least-squares step alone (weights 1 / lambda^2) on the given correspondences; ok false
+// The least-squares step alone on the given correspondences; ok false
 // when degenerate (fewer than 2 distinct d) or s <= 0.
 AffineFit FitAffineLeastSquares(const std::vector<DepthCorrespondence>& c);
 

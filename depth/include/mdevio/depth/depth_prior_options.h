@@ -9,8 +9,17 @@
 namespace mdevio::depth {
 
 struct AffineAlignmentOptions {
+  // true: every map gets its own (s, t), fitted on the features seen in that frame (inverse
+  // depth in its camera) when the map is first used, the EMA running over the maps in time
+  // order. false: one (s, t) for the whole window, fitted on every feature's anchor value and
+  // updated once per solve (the paper's reading). Networks normalize each frame by its own
+  // content, so per_frame is the default (docs/depth.md has the measurements).
+  bool per_frame = true;
   // Correspondences (network value, triangulated inverse depth) needed for a fit; fewer: refuse.
   int min_correspondences = 12;
+  // Only features whose rays (anchor to newest observation) span this angle take part: their
+  // depth is the geometry's, not the priors' own echo (which would let (s, t) drift with them).
+  double min_ray_angle_deg = 3.0;
   int ransac_iterations = 64;
   // A correspondence is an inlier when |lambda - (s d + t)| <= inlier_ratio * lambda: relative,
   // so the test means the same in a room and on a street.
@@ -39,6 +48,13 @@ struct DepthPriorOptions {
   int min_gate_samples = 2;     // predictions a track needs before its variance means anything
 
   double w_D = 300.0;  // weight of r_D^2 (paper: 300 TartanGround, 100 M3ED)
+  // Robustness beyond the paper (docs/depth.md): a Huber loss on the whitened r_D (0: none),
+  // since a map sampled at a depth edge can be off by the whole depth step; and a feature whose
+  // depth the geometry already carries (rays spanning alignment.min_ray_angle_deg) gets r_D
+  // only while it agrees with it to alignment.inlier_ratio (the network has no say against a
+  // well-triangulated point).
+  double depth_huber = 1.0;
+  bool geometric_check = true;
 
   // MDI: a feature without depth takes lambda = s * max(d in 5x5) + t when its reprojection
   // error into its newest other observation is below tau_px (eq. 4).
