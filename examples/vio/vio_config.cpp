@@ -118,6 +118,13 @@ void ApplyVariant(Variant v, backend::EstimatorOptions* e, KltTrackerOptions* t)
   t->dift.variant = v == Variant::kMetricDift ? DiftVariant::kMetric : DiftVariant::kInverse;
 }
 
+void ApplyVariant(VioConfig* c) {
+  ApplyVariant(c->variant, &c->estimator, &c->tracker);
+  if (c->use_mdi) c->estimator.depth.mdi = *c->use_mdi;
+  if (c->use_depth_residuals) c->estimator.depth.depth_residuals = *c->use_depth_residuals;
+  if (c->use_ordinal) c->estimator.depth.ordinal = *c->use_ordinal;
+}
+
 VioConfig LoadVioConfig(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file + ": cannot open the configuration file");
@@ -255,6 +262,12 @@ VioConfig LoadVioConfig(const std::string& file) {
       } catch (const std::invalid_argument& ex) {
         ConfigError(file, key, ex.what());
       }
+    } else if (key == "use_mdi") {
+      c.use_mdi = Flag(v, file, key);
+    } else if (key == "use_depth_residuals") {
+      c.use_depth_residuals = Flag(v, file, key);
+    } else if (key == "use_ordinal") {
+      c.use_ordinal = Flag(v, file, key);
     } else if (key == "depth_source") {
       c.depth.source =
           OneOf(v, file, key, {"none", "sim_stable", "sim_flicker", "sim_oracle", "files", "onnx"});
@@ -341,7 +354,7 @@ VioConfig LoadVioConfig(const std::string& file) {
                 "must be within +-max_abs_td (" + std::to_string(e.max_abs_td_s) + " s)");
   if (c.R_i_c.has_value() != c.p_i_c.has_value())
     throw std::runtime_error(file + ": give extrinsicRotation and extrinsicTranslation together");
-  ApplyVariant(c.variant, &c.estimator, &c.tracker);
+  ApplyVariant(&c);
   try {
     c.estimator.depth.Validate();
     c.tracker.Validate();

@@ -24,6 +24,9 @@ const char* VariantName(Variant v);
 Variant ParseVariant(const std::string& name);
 // Sets the estimator's depth switches and the tracker's DIFT switch for the variant.
 void ApplyVariant(Variant v, backend::EstimatorOptions* e, KltTrackerOptions* t);
+struct VioConfig;
+// ApplyVariant(c->variant, ...) and then the use_* overrides.
+void ApplyVariant(VioConfig* c);
 
 // Where depth maps come from and how the worker runs them (depth_provider.h, depth_worker.h).
 struct DepthSourceConfig {
@@ -51,6 +54,9 @@ struct VioConfig {
   backend::InitializerOptions init;
   KltTrackerOptions tracker;
   Variant variant = Variant::kBaseline;
+  // Ablations: switch one part on or off whatever the variant (keys use_mdi,
+  // use_depth_residuals, use_ordinal); applied after the variant.
+  std::optional<bool> use_mdi, use_depth_residuals, use_ordinal;
   DepthSourceConfig depth;
 };
 

@@ -195,7 +195,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
     mdevio::vio::VioConfig cfg = mdevio::vio::LoadVioConfig(config_path);
     if (fixed_variant) cfg.variant = *fixed_variant;
     else if (!variant_name.empty()) cfg.variant = ParseVariant(variant_name);
-    ApplyVariant(cfg.variant, &cfg.estimator, &cfg.tracker);
+    ApplyVariant(&cfg);
     if (!depth_source.empty()) {
       if (depth_source != "none" && depth_source != "sim_stable" &&
           depth_source != "sim_flicker" && depth_source != "sim_oracle" &&
@@ -204,7 +204,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                                  "files, onnx or none (got '" + depth_source + "')");
       cfg.depth.source = depth_source;
     }
-    const bool needs_depth = cfg.variant != Variant::kBaseline;
+    const bool needs_depth = cfg.estimator.depth.any() || cfg.tracker.dift.enabled;
     if (needs_depth && cfg.depth.source == "none") {
       if (sim.empty())
         throw std::runtime_error(std::string("variant ") + VariantName(cfg.variant) +

@@ -184,6 +184,9 @@ EstimatorOptions DepthOptions(const Scene& scene, bool mdi, bool residuals, bool
   o.depth.mdi = mdi;
   o.depth.depth_residuals = residuals;
   o.depth.ordinal = ordinal;
+  // The paper's weight: these maps are exact (or exactly affine per frame), so a stiff prior is
+  // right for them; the default (30) is set for real networks' correlated errors.
+  o.depth.w_D = 300.0;
   return o;
 }
 

@@ -47,7 +47,11 @@ struct DepthPriorOptions {
   double gamma = 1e4;           // paper: 10^4
   int min_gate_samples = 2;     // predictions a track needs before its variance means anything
 
-  double w_D = 300.0;  // weight of r_D^2 (paper: 300 TartanGround, 100 M3ED)
+  // Weight of r_D^2. The paper used 300 (TartanGround) and 100 (M3ED); here 300 made every
+  // sequence measured worse than the baseline and 30 did not (docs/depth.md, "Weights"): the
+  // network's errors are correlated across a frame, so many priors of the paper's weight
+  // overstate what one map knows.
+  double w_D = 30.0;
   // Robustness beyond the paper (docs/depth.md): a Huber loss on the whitened r_D (0: none),
   // since a map sampled at a depth edge can be off by the whole depth step; and a feature whose
   // depth the geometry already carries (rays spanning alignment.min_ray_angle_deg) gets r_D
