@@ -98,7 +98,18 @@ AffineFit FitAffine(const std::vector<DepthCorrespondence>& all, const AffineAli
     fit.refused = os.str();
     return fit;
   }
-  const AffineFit ls = FitAffineLeastSquares(inliers);
+  AffineFit ls = FitAffineLeastSquares(inliers);
+  // Refine: the inliers of the least-squares fit, fitted again (twice at most). The sample's
+  // band lets in points that the fit through all inliers puts outside it.
+  for (int round = 0; round < 2 && ls.ok; ++round) {
+    std::vector<DepthCorrespondence> again;
+    for (const DepthCorrespondence& x : c)
+      if (IsInlier(x, ls.s, ls.t, o.inlier_ratio)) again.push_back(x);
+    if (again.size() == inliers.size() || static_cast<int>(again.size()) < 3) break;
+    inliers.swap(again);
+    ls = FitAffineLeastSquares(inliers);
+  }
+  fit.num_inliers = static_cast<int>(inliers.size());
   if (!ls.ok) {
     fit.refused = ls.refused;
     return fit;

@@ -11,19 +11,21 @@
 namespace mdevio::depth {
 namespace {
 
-// n correspondences of lambda = s d + t with relative noise; exactly outlier_fraction of them
-// (evenly spread) are gross outliers, lambda drawn independently of d.
+// n correspondences of lambda = s d + t plus noise on lambda (a triangulated inverse depth has
+// about the same absolute error at any depth); exactly outlier_fraction of them (evenly spread)
+// are gross outliers, lambda drawn independently of d.
 std::vector<DepthCorrespondence> Make(int n, double s, double t, double outlier_fraction,
-                                      double rel_noise, uint32_t seed) {
+                                      double noise_sigma, uint32_t seed) {
   std::mt19937 g(seed);
   std::uniform_real_distribution<double> lam(0.1, 2.0);
-  std::normal_distribution<double> noise(0.0, rel_noise);
+  std::normal_distribution<double> noise(0.0, noise_sigma);
   std::vector<DepthCorrespondence> c;
   for (int i = 0; i < n; ++i) {
     const double lambda = lam(g);
     DepthCorrespondence x;
     x.lambda = lambda;
-    x.d = (lambda - t) / s * (1.0 + noise(g));
+    x.d = (lambda - t) / s;
+    x.lambda = std::max(1e-3, lambda + noise(g));
     if (std::floor((i + 1) * outlier_fraction) > std::floor(i * outlier_fraction))
       x.lambda = lam(g) * 3.0 + 0.5;  // far off the line
     c.push_back(x);
@@ -35,14 +37,15 @@ TEST(AffineAlignment, RecoversKnownScaleAndShiftWith30PercentOutliers) {
   AffineAlignmentOptions o;
   for (uint32_t seed = 1; seed <= 10; ++seed) {
     std::mt19937_64 rng(seed);
-    const auto c = Make(100, 0.37, 0.05, 0.30, 0.01, seed);
+    const auto c = Make(100, 0.37, 0.05, 0.30, 0.01, seed);  // sigma 0.01 1/m
     const AffineFit fit = FitAffine(c, o, &rng);
     ASSERT_TRUE(fit.ok) << fit.refused;
-    // 1 % relative noise on 70 inliers: s and t within 2 % / 0.01 (seeds 1-10).
+    // 0.01 1/m of noise on 70 inliers: s and t within 2 % / 0.01 (seeds 1-10).
     EXPECT_NEAR(fit.s, 0.37, 0.02 * 0.37) << "seed " << seed;
     EXPECT_NEAR(fit.t, 0.05, 0.01) << "seed " << seed;
-    // The 70 true inliers, plus the few outliers that land inside the band by chance.
-    EXPECT_GE(fit.num_inliers, 70);
+    // The 70 true inliers less the nearest-to-zero lambdas whose noise leaves the relative band
+    // (15 % of 0.1 is 1.5 sigma), plus the few outliers that land inside it by chance.
+    EXPECT_GE(fit.num_inliers, 65);
     EXPECT_LE(fit.num_inliers, 76);
   }
 }
