@@ -20,6 +20,27 @@ add_test(NAME vio_e2e_fast_stairwell_no_reset
 add_test(NAME vio_repeatable_under_load
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_repeatable.sh ${_vio} ${_config}
                  ${CMAKE_CURRENT_BINARY_DIR}/repeatable fast_stairwell 1 8)
+# Depth variants through their example programs and the simulated networks (docs/depth.md):
+# DR+OrC+MDI on 40 s of the 10 Hz ground robot, measured ATE 3.25 cm (bound 7 cm), 261 priors per
+# tracked frame (min 50), 2640 MDI features (min 500), every frame with a map (min 95 %).
+add_test(NAME vio_e2e_dr_orc_mdi_long_ground
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_e2e_depth.sh
+                 $<TARGET_FILE:mdevio_dr_orc_mdi> ${_eval} ${_config}
+                 ${CMAKE_CURRENT_BINARY_DIR}/dr_orc_mdi long_ground_10hz 1 40 sim_stable
+                 0.07 0.95 50 500)
+# Inverse DIFT on 10 s of the textured room: measured 6.5 mm (bound 2 cm, the baseline's).
+add_test(NAME vio_e2e_inverse_dift_rich_handheld
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_e2e_depth.sh
+                 $<TARGET_FILE:mdevio_inverse_dift> ${_eval} ${_config}
+                 ${CMAKE_CURRENT_BINARY_DIR}/inverse_dift rich_handheld 1 10 sim_stable
+                 0.02 0.95 0 0)
+# DR+MDI with the flicker network (gate on) through mdevio_vio --variant: 12 s of the corridor,
+# measured 1.24 cm (bound 3 cm), 474 MDI features (min 100); the gate leaves 2.6 r_D per frame.
+add_test(NAME vio_e2e_dr_mdi_flicker_lowtex
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_e2e_depth.sh ${_vio} ${_eval} ${_config}
+                 ${CMAKE_CURRENT_BINARY_DIR}/dr_mdi_flicker lowtex_corridor 1 12 sim_flicker
+                 0.03 0.95 0 100 --variant dr_mdi)
 set_tests_properties(vio_e2e_rich_handheld vio_e2e_fast_stairwell_no_reset
-                     vio_repeatable_under_load PROPERTIES
+                     vio_repeatable_under_load vio_e2e_dr_orc_mdi_long_ground
+                     vio_e2e_inverse_dift_rich_handheld vio_e2e_dr_mdi_flicker_lowtex PROPERTIES
                      LABELS e2e TIMEOUT 600)
