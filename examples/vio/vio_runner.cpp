@@ -124,8 +124,10 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
     // A relative folder is looked up in the sequence first (e.g. mav0/depth_stable).
     if (!d.folder.empty() && d.folder[0] != '/' && !sequence_root.empty()) {
       const std::string in_seq = sequence_root + "/" + d.folder;
-      if (std::ifstream(in_seq).good() || cv::utils::fs::isDirectory(in_seq)) fo.folder = in_seq;
+      if (cv::utils::fs::isDirectory(in_seq)) fo.folder = in_seq;
     }
+    // A EuRoC-style sensor folder (data.csv + data/) holds its maps in data/.
+    if (cv::utils::fs::isDirectory(fo.folder + "/data")) fo.folder += "/data";
     fo.kind = KindOf(d.kind);
     fo.source.png16_scale = d.png16_scale;
     fo.source.max_time_difference_ns =
