@@ -25,6 +25,9 @@ def path_length(gt):
 
 def run(dirname):
     r = {'ate': math.inf, 'scale': math.nan, 'backend': math.nan, 'reinit': None}
+    if not os.path.isdir(dirname):  # not run (yet): no entry, not a divergence
+        r['ate'] = math.nan
+        return r
     ev = os.path.join(dirname, 'eval.json')
     log = os.path.join(dirname, 'vio.log')
     if os.path.exists(log):
@@ -69,18 +72,19 @@ def main():
     print('## Median ATE RMSE (m, Sim(3)) over seeds %s; in brackets the change against the baseline\n' % ' '.join(seeds))
     print('| case | ' + ' | '.join(seqs) + ' | avg | change |')
     print('|---|' + '---|' * (len(seqs) + 2))
-    ok = [s for s in seqs if all(not math.isinf(res[s, c]['ate']) for c in cases)]
+    ok = [s for s in seqs if all(math.isfinite(res[s, c]['ate']) for c in cases)]
     base_avg = statistics.mean(res[s, 'baseline']['ate'] for s in ok) if ok and 'baseline' in cases else math.nan
     for c in cases:
         cells = []
         for s in seqs:
             v, b = res[s, c]['ate'], res[s, 'baseline']['ate'] if 'baseline' in cases else math.nan
-            pct = '' if c == 'baseline' or math.isinf(v) or math.isinf(b) or math.isnan(b) else ' (%+.0f%%)' % (100 * (v - b) / b)
+            pct = '' if c == 'baseline' or not math.isfinite(v) or not math.isfinite(b) else ' (%+.0f%%)' % (100 * (v - b) / b)
             cells.append(fmt(v) + pct)
         avg = statistics.mean(res[s, c]['ate'] for s in ok) if ok else math.nan
         chg = '' if c == 'baseline' or math.isnan(base_avg) else '%+.1f%%' % (100 * (avg - base_avg) / base_avg)
         print('| %s | %s | %s | %s |' % (c, ' | '.join(cells), fmt(avg), chg))
-    print('\nAverages over the sequences where no case is X: %s.\n' % (', '.join(ok) or 'none'))
+    print('\nAverages over the sequences where every case ran and none is X: %s. "-": not run.\n'
+          % (', '.join(ok) or 'none'))
     print('## Median final Sim(3) scale, re-initializations (sum over seeds), backend ms per frame (median)\n')
     print('| case | ' + ' | '.join(seqs) + ' |')
     print('|---|' + '---|' * len(seqs))
