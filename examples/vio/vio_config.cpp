@@ -217,6 +217,8 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.tracker.equalize = Flag(v, file, key);
     } else if (key == "keyframe_parallax") {
       e.features.keyframe_parallax_px = Positive(v, file, key);
+    } else if (key == "min_triangulation_angle") {
+      e.features.min_triangulation_angle_deg = NonNegative(v, file, key);
     } else if (key == "realtime") {
       e.realtime = Flag(v, file, key);
     } else if (key == "max_solver_time") {
