@@ -847,6 +847,26 @@ double SlidingWindowEstimator::RaySpanCos(const Feature& f, const CameraPoses& p
   return r0.dot(r1);
 }
 
+double SlidingWindowEstimator::InverseDepthInformation(const Feature& f,
+                                                       const CameraPoses& poses) const {
+  // The observation in camera j of anchor ray m at inverse depth lambda projects q / q_z with
+  // q = R_ja m + lambda t_ja (scaling by lambda leaves the projection unchanged), so
+  // d pi / d lambda = (t_xy q_z - q_xy t_z) / q_z^2.
+  const FeatureObservation& a = f.observations.front();
+  const Eigen::Isometry3d& T_w_a = poses.at(a.frame_id);
+  const double w = options_.focal_length_px / options_.pixel_sigma_px;
+  double info = 0.0;
+  for (size_t k = 1; k < f.observations.size(); ++k) {
+    const Eigen::Isometry3d T_j_a = poses.at(f.observations[k].frame_id).inverse() * T_w_a;
+    const Eigen::Vector3d t = T_j_a.translation();
+    const Eigen::Vector3d q = T_j_a.linear() * a.point + f.inv_depth[0] * t;
+    if (!(q.z() > 0.0)) continue;
+    const Eigen::Vector2d J = (t.head<2>() * q.z() - q.head<2>() * t.z()) / (q.z() * q.z());
+    info += J.squaredNorm();
+  }
+  return info * w * w;
+}
+
 bool SlidingWindowEstimator::FrameAffine(const Frame& f, double* s, double* t) const {
   if (!f.has_map) return false;
   if (options_.depth.alignment.per_frame) {
@@ -984,8 +1004,16 @@ void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
         ++out->depth_disagreeing;
         continue;
       }
+      double w_eff = w_gate;  // as a fraction of w_D
+      if (d.complement_geometry) {
+        w_eff -= InverseDepthInformation(feat, poses) / d.w_D;
+        if (!(w_eff > 0.0)) {
+          ++out->depth_geometry_sufficient;
+          continue;
+        }
+      }
       feat.depth_residual = problem_->AddResidualBlock(
-          new DepthPriorFactor(a.mde, s, t, d.w_D, w_gate), depth_huber_.get(),
+          new DepthPriorFactor(a.mde, s, t, d.w_D, w_eff), depth_huber_.get(),
           feat.inv_depth);  // eq. 6
       ++out->depth_priors;
     }

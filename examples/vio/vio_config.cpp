@@ -298,6 +298,8 @@ VioConfig LoadVioConfig(const std::string& file) {
       e.depth.depth_huber = NonNegative(v, file, key);
     } else if (key == "depth_geometric_check") {
       e.depth.geometric_check = Flag(v, file, key);
+    } else if (key == "depth_complement_geometry") {
+      e.depth.complement_geometry = Flag(v, file, key);
     } else if (key == "ordinal_weight") {  // w_O
       e.depth.w_O = NonNegative(v, file, key);
     } else if (key == "variance_gate") {

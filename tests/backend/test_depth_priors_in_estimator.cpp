@@ -185,8 +185,12 @@ EstimatorOptions DepthOptions(const Scene& scene, bool mdi, bool residuals, bool
   o.depth.depth_residuals = residuals;
   o.depth.ordinal = ordinal;
   // The paper's weight: these maps are exact (or exactly affine per frame), so a stiff prior is
-  // right for them; the default (30) is set for real networks' correlated errors.
+  // right for them.
   o.depth.w_D = 300.0;
+  // The paper's r_D in full: exact maps are independent evidence, so these tests check the
+  // residual's mechanics without the complement rule, which would drop nearly every prior in
+  // this well-observed scene (CorrelatedErrorPriorsOnlyComplementGeometry tests it).
+  o.depth.complement_geometry = false;
   return o;
 }
 
@@ -558,6 +562,56 @@ TEST(DepthPriorsInEstimator, DepthResidualsReduceInverseDepthError) {
   ASSERT_GT(with.young_depth_error.n, 500);
   EXPECT_LT(with.depth_error.mean(), 0.97 * without.depth_error.mean());
   EXPECT_LT(with.young_depth_error.mean(), 0.92 * without.young_depth_error.mean());
+}
+
+// A network with an error correlated across the frame (as real ones have): the value is
+// (a / z + b) (1 + 0.25 x_n), x_n = x / z the normalized image column, i.e. up to ~17 % too deep
+// on one side of the image and too shallow on the other, the same in every frame. Applied in
+// full, r_D pulls the window toward that error; with complement_geometry (the default) the
+// prior only tops up what the reprojections lack, so it acts on few features here and leaves
+// the trajectory where the geometry puts it.
+TEST(DepthPriorsInEstimator, CorrelatedErrorPriorsOnlyComplementGeometry) {
+  auto run = [](bool residuals, bool complement, RunStats* st) {
+    Scene scene;
+    scene.pixel_noise_px = 1.0;
+    EstimatorOptions o = DepthOptions(scene, false, residuals, false);
+    o.depth.complement_geometry = complement;
+    SlidingWindowEstimator est(o, InitializerOptions{}, GroundTruthInit(scene));
+    RunConfig cfg;
+    cfg.timing = MapTiming::kBeforeFrame;
+    cfg.depth_error_from = 1.5;
+    cfg.make_map = [&scene](int, double t) {
+      cv::Mat m = scene.DepthMap(t, kA, kB);
+      for (int r = 0; r < m.rows; ++r)
+        for (int c = 0; c < m.cols; ++c) m.at<float>(r, c) *= 1.0f + 0.25f * (c - kCx) / kFocal;
+      return m;
+    };
+    *st = RunSequence(&est, &scene, cfg);
+  };
+  RunStats none, full, complement;
+  run(false, false, &none);
+  run(true, false, &full);
+  run(true, true, &complement);
+  const DepthTotals d_full = Totals(full, 1.5), d_comp = Totals(complement, 1.5);
+  for (RunStats* st : {&none, &full, &complement}) {
+    EXPECT_EQ(st->failures, 0);
+    st->Summarize(1.5);
+  }
+  std::printf("correlated network error, inverse-depth error from 1.5 s: no r_D %.5f, full r_D "
+              "%.5f (%ld priors), complement %.5f (%ld priors) 1/m; mean |dp| %.4f / %.4f / "
+              "%.4f m\n",
+              none.depth_error.mean(), full.depth_error.mean(), d_full.depth_priors,
+              complement.depth_error.mean(), d_comp.depth_priors, none.mean_position_error_m,
+              full.mean_position_error_m, complement.mean_position_error_m);
+  ASSERT_GT(none.depth_error.n, 1000);
+  // The complement keeps few priors: the reprojections of this scene carry more than w_D.
+  EXPECT_LT(d_comp.depth_priors, d_full.depth_priors / 10);
+  // Full r_D bends the window toward the network's error (measured: mean |dp| 1.42 -> 4.68 cm;
+  // the depths in their anchors stay as close, 0.0112 -> 0.0111 1/m, the poses take the error);
+  // the complement stays with the geometry (1.42 cm, 134 priors against 12796).
+  EXPECT_GT(full.mean_position_error_m, 2.0 * none.mean_position_error_m);
+  EXPECT_LT(complement.depth_error.mean(), 1.02 * none.depth_error.mean());
+  EXPECT_LT(complement.mean_position_error_m, 1.1 * none.mean_position_error_m + 0.001);
 }
 
 // A flickering network: every frame its own scale a_k in [1, 3] and shift b_k in [0, 0.2]. A

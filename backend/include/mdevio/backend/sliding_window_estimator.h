@@ -105,6 +105,7 @@ struct EstimatorFrameOutput {
   int depth_priors = 0;              // r_D residuals
   int depth_gated_out = 0;           // features with a network value whose prior the gate dropped
   int depth_disagreeing = 0;         // ... dropped because the geometry says otherwise
+  int depth_geometry_sufficient = 0;  // ... dropped: the reprojections carry more than w_D w_gate
   int ordinal_priors = 0;            // r_O residuals
   int window_frames_with_map = 0;
 };
@@ -202,6 +203,9 @@ class SlidingWindowEstimator {
   void SampleDepthMap(Frame* f, const cv::Mat& map, DepthKind kind, const cv::Size& image_size);
   // Cosine of the angle spanned by a feature's rays (anchor and newest observation).
   static double RaySpanCos(const Feature& f, const CameraPoses& poses);
+  // Information on the feature's inverse depth from its reprojection residuals (whitened, poses
+  // held fixed): sum over non-anchor observations of |d pi / d lambda|^2 (f / sigma_px)^2.
+  double InverseDepthInformation(const Feature& f, const CameraPoses& poses) const;
   // The (s, t) that aligns frame f's map; false when there is none yet.
   bool FrameAffine(const Frame& f, double* s, double* t) const;
   // s d + t of an observation's network value in its frame's alignment; NaN when unavailable.

@@ -47,11 +47,11 @@ struct DepthPriorOptions {
   double gamma = 1e4;           // paper: 10^4
   int min_gate_samples = 2;     // predictions a track needs before its variance means anything
 
-  // Weight of r_D^2. The paper used 300 (TartanGround) and 100 (M3ED); here 300 made every
-  // sequence measured worse than the baseline and 30 did not (docs/depth.md, "Weights"): the
-  // network's errors are correlated across a frame, so many priors of the paper's weight
-  // overstate what one map knows.
-  double w_D = 30.0;
+  // Weight of r_D^2 (its information on lambda, (1/m)^-2). The paper's 300 (TartanGround; 100
+  // on M3ED). Applied in full it made every sequence measured worse, since the network's errors
+  // are correlated across a frame; with complement_geometry (below) it only tops up what the
+  // reprojections lack, and 300 no longer harms (docs/depth.md, "Weights").
+  double w_D = 300.0;
   // Robustness beyond the paper (docs/depth.md): a Huber loss on the whitened r_D (0: none),
   // since a map sampled at a depth edge can be off by the whole depth step; and a feature whose
   // depth the geometry already carries (rays spanning alignment.min_ray_angle_deg) gets r_D
@@ -59,6 +59,13 @@ struct DepthPriorOptions {
   // well-triangulated point).
   double depth_huber = 1.0;
   bool geometric_check = true;
+  // r_D adds only the information on lambda that the feature's reprojections lack: its weight
+  // is w_D w_gate - I_geo (no prior when <= 0), I_geo being the whitened reprojection
+  // residuals' information on lambda at the current poses. The network's error is correlated
+  // across a frame, so next to a well-triangulated point it is not independent evidence (in
+  // full it pulled a textured room's depths and poses toward the network, docs/depth.md);
+  // where the parallax is small, I_geo is near 0 and the prior acts in full.
+  bool complement_geometry = true;
 
   // MDI: a feature without depth takes lambda = s * max(d in 5x5) + t when its reprojection
   // error into its newest other observation is below tau_px (eq. 4).
