@@ -361,36 +361,41 @@ def cmd_run(args):
     seqs, seeds, cases = selection(args)
     os.makedirs(b.out, exist_ok=True)
     write_jobs(args, seqs, seeds, cases)
-    # Groups: one (sequence, seed) each, longest first so that the batch ends evenly; a group
-    # renders once, runs its cases in order, and removes its render.
+    # Runs in groups of one (sequence, seed), longest first so that the batch ends evenly; a
+    # group's first run renders it (the others wait on its lock), its last run removes it, and
+    # -j runs go in parallel whatever group they are in.
     groups = sorted(((s, seed) for seed in seeds for s in seqs),
                     key=lambda g: -sequence_weight(g[0], args.duration))
     todo = {g: [c for c in cases if not os.path.exists(os.path.join(
         b.run_dir(parse_sequence(g[0])[0], g[1], c), 'result.json'))] for g in groups}
-    n = sum(len(v) for v in todo.values())
-    total_w = sum(sequence_weight(g[0], args.duration) * len(v) for g, v in todo.items())
-    print(f'batch.py: {len(groups) * len(cases)} runs ({n} to do), {args.jobs} at a time, into '
-          f'{b.out}', file=sys.stderr)
-    prog = Progress(total_w, n)
+    runs = [(g, c) for g in groups for c in todo[g]]
+    left = {g: len(todo[g]) for g in groups}
+    left_lock = threading.Lock()
+    total_w = sum(sequence_weight(g[0], args.duration) for g, _ in runs)
+    print(f'batch.py: {len(groups) * len(cases)} runs ({len(runs)} to do), {args.jobs} at a time, '
+          f'into {b.out}', file=sys.stderr)
+    prog = Progress(total_w, len(runs))
     failures = []
 
-    def group(g):
-        seq, seed = g
-        for c in todo[g]:
-            try:
-                row = b.run_one(seq, seed, c)
-                label = (f'{row["sequence"]} s{seed} {c}: ' +
-                         (f'ATE {row["ate_sim3_m"]:.4f} m' if row.get('status') == 'ok'
-                          else row.get('status', '?')))
-            except Exception as e:  # a broken run must not stop the batch
-                failures.append(f'{seq} s{seed} {c}: {e}')
-                label = f'{seq} s{seed} {c}: FAILED ({e})'
-            prog.advance(sequence_weight(seq, args.duration), label)
-        if parse_sequence(seq)[1] == 'sim':
+    def one(run):
+        (seq, seed), c = run
+        try:
+            row = b.run_one(seq, seed, c)
+            label = (f'{row["sequence"]} s{seed} {c}: ' +
+                     (f'ATE {row["ate_sim3_m"]:.4f} m' if row.get('status') == 'ok'
+                      else row.get('status', '?')))
+        except Exception as e:  # a broken run must not stop the batch
+            failures.append(f'{seq} s{seed} {c}: {e}')
+            label = f'{seq} s{seed} {c}: FAILED ({e})'
+        with left_lock:
+            left[(seq, seed)] -= 1
+            last = left[(seq, seed)] == 0
+        if last and parse_sequence(seq)[1] == 'sim':
             b.remove_render(seq, seed)
+        prog.advance(sequence_weight(seq, args.duration), label)
 
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-        list(ex.map(group, [g for g in groups if todo[g]]))
+        list(ex.map(one, runs))
     if prog.tty:
         print(file=sys.stderr)
     rows = merge(b.out)
