@@ -131,10 +131,13 @@ class Batch:
             if '=' not in kv:
                 die(f'--set {kv!r}: expected key=value')
         self.keep_renders = getattr(args, 'keep_renders', False)
+        self.renders = os.path.abspath(args.render_dir) if getattr(args, 'render_dir', None) \
+            else os.path.join(self.out, '_render')
 
     # --- rendering (once per preset and seed, shared by its runs) ---------------------------
     def render_dir(self, name, seed):
-        return os.path.join(self.out, '_render', f'{name}_s{seed}')
+        suffix = f'_d{self.duration:g}' if self.duration > 0 else ''
+        return os.path.join(self.renders, f'{name}_s{seed}{suffix}')
 
     def ensure_render(self, name, seed):
         d = self.render_dir(name, seed)
@@ -452,6 +455,8 @@ def main():
     common(p)
     p.add_argument('-j', '--jobs', type=int, default=2)
     p.add_argument('--keep-renders', action='store_true')
+    p.add_argument('--render-dir', help='where presets are rendered (default OUT/_render); '
+                   'with --keep-renders, batches that share it render each preset once')
     p = sub.add_parser('jobs', help='print the job list (one command per run)')
     common(p)
     p = sub.add_parser('one', help='one run')

@@ -17,7 +17,8 @@ cp "$work/results.csv" "$work/first.csv"
 python3 "$src/scripts/batch.py" run "$work" "${args[@]}" 2>&1 | tee "$work/second.log"
 grep -q "4 runs (0 to do)" "$work/second.log" || { echo "second run redid work" >&2; exit 1; }
 cmp "$work/first.csv" "$work/results.csv"
-[[ ! -d "$work/_render/rich_handheld_s1" ]] || { echo "render not removed" >&2; exit 1; }
+[[ -z "$(find "$work/_render" -mindepth 1 -maxdepth 1 -type d)" ]] ||
+  { echo "renders not removed: $(ls "$work/_render")" >&2; exit 1; }
 python3 "$src/scripts/batch_report.py" "$work" --no-plots >/dev/null
 python3 - "$work/results.csv" "$work/report.md" "$max_ate" <<'PY'
 import csv, math, sys
