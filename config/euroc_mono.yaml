@@ -1,7 +1,6 @@
 # mdevio_vio configuration for EuRoC MAV (cam0), VINS-Mono's euroc_config.yaml values.
 # The camera intrinsics below are cam0's; omit them to use the sequence's sensor.yaml.
 model_type: PINHOLE
-camera_name: camera
 image_width: 752
 image_height: 480
 distortion_parameters:
@@ -29,11 +28,13 @@ extrinsicTranslation:
   dt: d
   data: [-0.0216401454975, -0.064676986768, 0.00981073058949]
 
-# IMU noise (continuous-time densities; VINS-Mono's inflated EuRoC values).
-acc_n: 0.08
-gyr_n: 0.004
-acc_w: 0.00004
-gyr_w: 2.0e-6
+# IMU noise as continuous-time densities (Kalibr keys): VINS-Mono's inflated EuRoC numbers used
+# as densities, as this file always did. (VINS-Mono's own keys acc_n, gyr_n, acc_w, gyr_w would
+# mean per-sample standard deviations; docs/configuration.md.)
+accelerometer_noise_density: 0.08
+gyroscope_noise_density: 0.004
+accelerometer_random_walk: 0.00004
+gyroscope_random_walk: 2.0e-6
 g_norm: 9.81007
 
 max_cnt: 150

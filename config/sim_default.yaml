@@ -1,7 +1,9 @@
 # mdevio_vio configuration for the simulator suite (mdevio_vio --sim <preset>).
 # Keys follow VINS-Mono's; camera, extrinsic and IMU noise come from the simulated sequence's
 # calibration unless given here (image_width/height + projection_parameters, extrinsicRotation +
-# extrinsicTranslation, acc_n/gyr_n/acc_w/gyr_w).
+# extrinsicTranslation, the Kalibr noise densities accelerometer_noise_density etc. or VINS-Mono's
+# per-sample acc_n/gyr_n/acc_w/gyr_w; docs/configuration.md). No freq key: every frame goes to
+# the estimator.
 g_norm: 9.81
 
 # Frontend (KLT)

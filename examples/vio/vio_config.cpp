@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -86,7 +87,167 @@ double NonNegative(const YAML::Node& n, const std::string& file, const std::stri
   return v;
 }
 
+// Keys of VINS-Mono's and VINS-Fusion's yaml files that change nothing here: ROS topics, output
+// and pose-graph paths, loop closure, visualization, VINS-Fusion's threading and second camera,
+// and settings that only matter with a feature this program rejects (rolling_shutter_tr,
+// fisheye_mask_path). camera_name is a label.
+bool IsIgnoredVinsKey(const std::string& key) {
+  static const char* const kIgnored[] = {
+      "imu_topic", "image_topic", "image0_topic", "image1_topic", "output_path",
+      "pose_graph_save_path", "loop_closure", "load_previous_pose_graph", "fast_relocalization",
+      "save_image", "show_track", "visualize_imu_forward", "visualize_camera_size",
+      "multiple_thread", "cam1_calib", "body_T_cam1", "rolling_shutter_tr", "fisheye_mask_path",
+      "camera_name"};
+  for (const char* k : kIgnored)
+    if (key == k) return true;
+  return false;
+}
+
+// The camera keys as read; interpreted once the whole file (and cam0_calib) is read, because
+// projection_parameters means different things for PINHOLE and KANNALA_BRANDT.
+struct CameraKeys {
+  std::string model = "radtan";
+  std::optional<int> width, height;
+  std::optional<YAML::Node> dist, proj;
+  std::string dist_file, proj_file;  // where each map came from, for errors
+  std::string model_file;
+};
+
+// Reads `key` into *k when it is a camera key (true), else false.
+bool ReadCameraKey(const std::string& key, const YAML::Node& v, const std::string& file,
+                   CameraKeys* k) {
+  if (key == "model_type") {
+    const std::string m = Text(v, file, key);
+    if (m == "PINHOLE" || m == "pinhole" || m == "radtan") k->model = "radtan";
+    else if (m == "KANNALA_BRANDT" || m == "equidistant") k->model = "equidistant";
+    else if (m == "MEI")
+      ConfigError(file, key, "MEI (unified omnidirectional) is not supported; calibrate the "
+                             "camera as PINHOLE or KANNALA_BRANDT (for VINS-Fusion's EuRoC files "
+                             "point cam0_calib at cam0_pinhole.yaml)");
+    else ConfigError(file, key, "must be PINHOLE or KANNALA_BRANDT (got '" + m + "')");
+    k->model_file = file;
+  } else if (key == "image_width") {
+    k->width = Integer(v, file, key, 1);
+  } else if (key == "image_height") {
+    k->height = Integer(v, file, key, 1);
+  } else if (key == "distortion_parameters") {
+    if (!v.IsMap()) ConfigError(file, key, "must be a map {k1, k2, p1, p2}");
+    k->dist = v;
+    k->dist_file = file;
+  } else if (key == "projection_parameters") {
+    if (!v.IsMap()) ConfigError(file, key, "must be a map {fx, fy, cx, cy}");
+    k->proj = v;
+    k->proj_file = file;
+  } else if (key == "mirror_parameters") {
+    ConfigError(file, key, "MEI (unified omnidirectional) cameras are not supported");
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::vector<double> MapValues(const YAML::Node& v, const std::string& file,
+                              const std::string& key, const std::vector<const char*>& names) {
+  std::vector<double> out;
+  for (const char* n : names) {
+    if (!v[n]) ConfigError(file, key + "." + n, "missing");
+    out.push_back(Number(v[n], file, key + "." + n));
+  }
+  return out;
+}
+
+// VINS-Fusion's cam0_calib file: camera keys only (a %YAML:1.0 header and '---' allowed).
+YAML::Node LoadYamlFile(const std::string& file, const std::string& what) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file + ": cannot open the " + what);
+  std::stringstream ss;
+  std::string line;
+  // OpenCV's FileStorage header "%YAML:1.0" is not YAML 1.2; skip it.
+  while (std::getline(in, line))
+    if (line.rfind("%YAML", 0) != 0) ss << line << "\n";
+  try {
+    return YAML::Load(ss.str());
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(file + ": YAML parse error: " + e.what());
+  }
+}
+
 }  // namespace
+
+bool PublishRateGate::Accept(int64_t t_ns) {
+  if (!(freq_hz_ > 0.0)) return true;
+  // A gap over 1 s or a step back restarts the clock, as VINS-Mono restarts its tracker.
+  if (started_ && (t_ns - last_t_ns_ > 1000000000LL || t_ns < last_t_ns_)) {
+    started_ = false;
+    count_ = 1;
+  }
+  if (!started_) {
+    started_ = true;
+    start_t_ns_ = last_t_ns_ = t_ns;
+    return false;
+  }
+  last_t_ns_ = t_ns;
+  const double elapsed_s = (t_ns - start_t_ns_) * 1e-9;
+  const double rate = elapsed_s > 0.0 ? count_ / elapsed_s : HUGE_VAL;
+  if (std::round(rate) > freq_hz_) return false;
+  // Close to the target: restart the count here so that the rate follows recent frames.
+  if (std::abs(rate - freq_hz_) < 0.01 * freq_hz_) {
+    start_t_ns_ = t_ns;
+    count_ = 0;
+  }
+  ++count_;
+  return true;
+}
+
+std::string ResolveImuNoise(const ImuNoiseConfig& n, const datasets::ImuCalibration& seq,
+                            double imu_period_s, const std::string& file,
+                            const std::string& sequence_name, ImuNoiseParams* out) {
+  if (n.any_vins() && !(imu_period_s > 0.0 && std::isfinite(imu_period_s)))
+    ConfigError(file, n.acc_n ? "acc_n" : n.gyr_n ? "gyr_n" : n.acc_w ? "acc_w" : "gyr_w",
+                "VINS-Mono's per-sample value needs the IMU rate to become a density, and the "
+                "IMU stream has none; give the Kalibr density key instead");
+  std::string line;
+  auto pick = [&](const std::optional<double>& kalibr, const char* kalibr_key,
+                  const std::optional<double>& vins, const char* vins_key, bool walk,
+                  double sequence, const char* field) {
+    char buf[160];
+    double v;
+    if (kalibr) {
+      v = *kalibr;
+      std::snprintf(buf, sizeof(buf), "%s %.4g (%s)", field, v, kalibr_key);
+    } else if (vins) {
+      v = walk ? VinsRandomWalkToDensity(*vins, imu_period_s)
+               : VinsWhiteNoiseToDensity(*vins, imu_period_s);
+      std::snprintf(buf, sizeof(buf), "%s %.4g (%s %.4g per sample)", field, v, vins_key, *vins);
+    } else {
+      v = sequence;
+      if (!(v > 0.0))
+        ConfigError(file, kalibr_key,
+                    "the sequence '" + sequence_name + "' states no IMU noise; give " +
+                        kalibr_key + " (density) or " + vins_key +
+                        " (VINS-Mono per-sample) in the configuration");
+      std::snprintf(buf, sizeof(buf), "%s %.4g (sequence)", field, v);
+    }
+    line += (line.empty() ? "" : ", ") + std::string(buf);
+    return v;
+  };
+  out->acc_n = pick(n.acc_density, "accelerometer_noise_density", n.acc_n, "acc_n", false,
+                    seq.acc_n, "acc_n");
+  out->gyr_n = pick(n.gyr_density, "gyroscope_noise_density", n.gyr_n, "gyr_n", false,
+                    seq.gyr_n, "gyr_n");
+  out->acc_w = pick(n.acc_walk, "accelerometer_random_walk", n.acc_w, "acc_w", true, seq.acc_w,
+                    "acc_w");
+  out->gyr_w = pick(n.gyr_walk, "gyroscope_random_walk", n.gyr_w, "gyr_w", true, seq.gyr_w,
+                    "gyr_w");
+  std::string head = "IMU noise densities: ";
+  if (n.any_vins()) {
+    char buf[120];
+    std::snprintf(buf, sizeof(buf), "VINS-Mono keys converted at the IMU period %.6g s "
+                  "(white * sqrt(dt/2), walk * sqrt(dt)); ", imu_period_s);
+    head += buf;
+  }
+  return head + line;
+}
 
 const char* VariantName(Variant v) {
   switch (v) {
@@ -126,62 +287,67 @@ void ApplyVariant(VioConfig* c) {
 }
 
 VioConfig LoadVioConfig(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot open the configuration file");
-  std::stringstream ss;
-  std::string line;
-  // OpenCV's FileStorage header "%YAML:1.0" is not YAML 1.2; skip it.
-  while (std::getline(in, line))
-    if (line.rfind("%YAML", 0) != 0) ss << line << "\n";
-  YAML::Node root;
-  try {
-    root = YAML::Load(ss.str());
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file + ": YAML parse error: " + e.what());
-  }
+  const YAML::Node root = LoadYamlFile(file, "configuration file");
   VioConfig c;
   if (!root || root.IsNull()) return c;
   if (!root.IsMap()) throw std::runtime_error(file + ": the configuration must be a YAML map");
   EstimatorOptions& e = c.estimator;
-  std::optional<int> width, height;
-  std::optional<std::vector<double>> dist, proj;
-  std::string model = "radtan";
+  CameraKeys cam_keys;
+  std::optional<std::string> cam0_calib;
+  bool body_T_cam0 = false, extrinsic_rt = false;
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
-    if (key == "model_type") {
-      const std::string m = v.as<std::string>();
-      if (m == "PINHOLE" || m == "pinhole" || m == "radtan") model = "radtan";
-      else if (m == "KANNALA_BRANDT" || m == "equidistant") model = "equidistant";
-      else ConfigError(file, key, "must be PINHOLE or KANNALA_BRANDT (got '" + m + "')");
-    } else if (key == "camera_name") {
-      // informational only
-    } else if (key == "image_width") {
-      width = Integer(v, file, key, 1);
-    } else if (key == "image_height") {
-      height = Integer(v, file, key, 1);
-    } else if (key == "distortion_parameters") {
-      if (!v.IsMap()) ConfigError(file, key, "must be a map {k1, k2, p1, p2}");
-      dist = std::vector<double>{};
-      for (const char* k : {"k1", "k2", "p1", "p2"}) {
-        if (!v[k]) ConfigError(file, key + "." + k, "missing");
-        dist->push_back(Number(v[k], file, key + "." + k));
-      }
-    } else if (key == "projection_parameters") {
-      if (!v.IsMap()) ConfigError(file, key, "must be a map {fx, fy, cx, cy}");
-      proj = std::vector<double>{};
-      for (const char* k : {"fx", "fy", "cx", "cy"}) {
-        if (!v[k]) ConfigError(file, key + "." + k, "missing");
-        proj->push_back(Number(v[k], file, key + "." + k));
-      }
-    } else if (key == "acc_n") {
-      c.acc_n = Positive(v, file, key);
+    if (IsIgnoredVinsKey(key)) {
+      c.ignored_keys.push_back(key);
+    } else if (ReadCameraKey(key, v, file, &cam_keys)) {
+      // camera: interpreted below
+    } else if (key == "cam0_calib") {  // VINS-Fusion: the camera in a file of its own
+      cam0_calib = Text(v, file, key);
+    } else if (key == "body_T_cam0") {  // VINS-Fusion: camera in the IMU ("body") frame, 4x4
+      const auto m = Matrix(v, file, key, 16);
+      Eigen::Matrix4d T;
+      for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = m[i];
+      const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+      if ((T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+        ConfigError(file, key, "the last row must be [0, 0, 0, 1]");
+      if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
+        ConfigError(file, key, "is not a rigid transform (rotation block)");
+      c.R_i_c = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+      c.p_i_c = T.topRightCorner<3, 1>();
+      body_T_cam0 = true;
+    } else if (key == "imu") {  // VINS-Fusion: 0 runs without IMU
+      if (!Flag(v, file, key)) ConfigError(file, key, "0 (no IMU) is not supported: this is a "
+                                                      "visual-inertial program; use 1");
+    } else if (key == "num_of_cam") {  // VINS-Fusion: 2 is stereo
+      if (Integer(v, file, key, 1) != 1)
+        ConfigError(file, key, "only 1 (monocular) is supported");
+    } else if (key == "fisheye") {  // VINS-Mono: a circular mask image for fisheye lenses
+      if (Flag(v, file, key))
+        ConfigError(file, key, "1 (fisheye mask) is not supported; use 0");
+    } else if (key == "rolling_shutter") {
+      if (Flag(v, file, key))
+        ConfigError(file, key, "1 (rolling-shutter model) is not supported; use 0");
+    } else if (key == "flow_back") {  // VINS-Fusion's forward-backward flow check
+      c.tracker.backward_check = Flag(v, file, key);
+    } else if (key == "freq") {
+      c.freq_hz = NonNegative(v, file, key);
+    } else if (key == "acc_n") {  // VINS-Mono: per-sample standard deviations (vio_config.h)
+      c.noise.acc_n = Positive(v, file, key);
     } else if (key == "gyr_n") {
-      c.gyr_n = Positive(v, file, key);
+      c.noise.gyr_n = Positive(v, file, key);
     } else if (key == "acc_w") {
-      c.acc_w = Positive(v, file, key);
+      c.noise.acc_w = Positive(v, file, key);
     } else if (key == "gyr_w") {
-      c.gyr_w = Positive(v, file, key);
+      c.noise.gyr_w = Positive(v, file, key);
+    } else if (key == "accelerometer_noise_density") {  // Kalibr: continuous densities
+      c.noise.acc_density = Positive(v, file, key);
+    } else if (key == "gyroscope_noise_density") {
+      c.noise.gyr_density = Positive(v, file, key);
+    } else if (key == "accelerometer_random_walk") {
+      c.noise.acc_walk = Positive(v, file, key);
+    } else if (key == "gyroscope_random_walk") {
+      c.noise.gyr_walk = Positive(v, file, key);
     } else if (key == "g_norm") {
       e.imu.gravity_w = Eigen::Vector3d(0, 0, -Positive(v, file, key));
       c.init.gravity_magnitude = -e.imu.gravity_w.z();
@@ -192,9 +358,11 @@ VioConfig LoadVioConfig(const std::string& file) {
       if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
         ConfigError(file, key, "is not a rotation matrix");
       c.R_i_c = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+      extrinsic_rt = true;
     } else if (key == "extrinsicTranslation") {
       const auto m = Matrix(v, file, key, 3);
       c.p_i_c = Eigen::Vector3d(m[0], m[1], m[2]);
+      extrinsic_rt = true;
     } else if (key == "estimate_extrinsic") {
       const int x = Integer(v, file, key, 0);
       if (x > 1) ConfigError(file, key, "2 (calibrate from scratch) is not supported; use 0 or 1");
@@ -327,27 +495,90 @@ VioConfig LoadVioConfig(const std::string& file) {
     } else if (key == "alignment_min_correspondences") {
       e.depth.alignment.min_correspondences = Integer(v, file, key, 3);
     } else {
-      ConfigError(file, key, "unknown key (see docs/backend.md for the list)");
+      ConfigError(file, key, "unknown key (see docs/configuration.md for the list)");
     }
   }
-  if (width || height || dist || proj) {
-    if (!width || !height || !proj)
+  if (body_T_cam0 && extrinsic_rt)
+    ConfigError(file, "body_T_cam0",
+                "the extrinsic is also given as extrinsicRotation/extrinsicTranslation; give one");
+  for (const auto& [vins, kalibr, a, b] :
+       {std::tuple{"acc_n", "accelerometer_noise_density", c.noise.acc_n, c.noise.acc_density},
+        std::tuple{"gyr_n", "gyroscope_noise_density", c.noise.gyr_n, c.noise.gyr_density},
+        std::tuple{"acc_w", "accelerometer_random_walk", c.noise.acc_w, c.noise.acc_walk},
+        std::tuple{"gyr_w", "gyroscope_random_walk", c.noise.gyr_w, c.noise.gyr_walk}})
+    if (a && b)
+      ConfigError(file, vins,
+                  std::string("the same noise is also given as '") + kalibr +
+                      "': give either the VINS-Mono per-sample value or the Kalibr density");
+  // The main file's image size, checked against cam0_calib's (VINS-Fusion states both).
+  const std::optional<int> main_width = cam_keys.width, main_height = cam_keys.height;
+  std::string cam_file = file;
+  if (cam0_calib) {
+    if (cam_keys.proj || cam_keys.dist || !cam_keys.model_file.empty())
+      ConfigError(file, "cam0_calib", "the camera is also given in this file; give it once");
+    // Relative to this file's folder, as VINS-Fusion resolves it.
+    cam_file = (*cam0_calib)[0] == '/' || file.find('/') == std::string::npos
+                   ? *cam0_calib
+                   : file.substr(0, file.find_last_of('/') + 1) + *cam0_calib;
+    const YAML::Node cn = LoadYamlFile(cam_file, "camera file (cam0_calib in " + file + ")");
+    if (!cn.IsMap()) throw std::runtime_error(cam_file + ": the camera file must be a YAML map");
+    cam_keys.width.reset();
+    cam_keys.height.reset();
+    for (const auto& kv : cn) {
+      const std::string key = kv.first.as<std::string>();
+      if (key == "camera_name") continue;  // a label
+      if (!ReadCameraKey(key, kv.second, cam_file, &cam_keys))
+        ConfigError(cam_file, key, "unknown key in a camera file (model_type, image_width, "
+                                   "image_height, distortion_parameters, projection_parameters)");
+    }
+    if (!cam_keys.width || !cam_keys.height || !cam_keys.proj)
+      throw std::runtime_error(cam_file + ": give image_width, image_height and "
+                               "projection_parameters (cam0_calib of " + file + ")");
+    if ((main_width && *main_width != *cam_keys.width) ||
+        (main_height && *main_height != *cam_keys.height))
+      ConfigError(file, "image_width", "differs from cam0_calib " + cam_file + " (" +
+                                           std::to_string(*cam_keys.width) + "x" +
+                                           std::to_string(*cam_keys.height) + ")");
+  }
+  if (cam_keys.width || cam_keys.height || cam_keys.dist || cam_keys.proj) {
+    auto together = [&] {
       throw std::runtime_error(file + ": give image_width, image_height and projection_parameters "
                                "together (or none, to use the sequence's calibration)");
+    };
+    if (!cam_keys.proj) together();
     CameraConfig cam;
-    cam.model = model;
-    cam.width = *width;
-    cam.height = *height;
-    cam.fx = (*proj)[0];
-    cam.fy = (*proj)[1];
-    cam.cx = (*proj)[2];
-    cam.cy = (*proj)[3];
-    cam.distortion = dist ? *dist : std::vector<double>{0, 0, 0, 0};
-    cam.source = file;
+    cam.model = cam_keys.model;
+    std::vector<double> proj, dist;
+    if (cam.model == "equidistant") {
+      // VINS-Mono's KANNALA_BRANDT: theta_d = theta + k2 theta^3 + k3 theta^5 + k4 theta^7 +
+      // k5 theta^9, the equidistant model's k1..k4; mu, mv, u0, v0 are fx, fy, cx, cy.
+      proj = MapValues(*cam_keys.proj, cam_keys.proj_file, "projection_parameters",
+                       {"k2", "k3", "k4", "k5", "mu", "mv", "u0", "v0"});
+      dist = {proj[0], proj[1], proj[2], proj[3]};
+      proj.erase(proj.begin(), proj.begin() + 4);
+      if (cam_keys.dist)
+        ConfigError(cam_keys.dist_file, "distortion_parameters",
+                    "KANNALA_BRANDT has its coefficients in projection_parameters (k2..k5)");
+    } else {
+      proj = MapValues(*cam_keys.proj, cam_keys.proj_file, "projection_parameters",
+                       {"fx", "fy", "cx", "cy"});
+      dist = cam_keys.dist ? MapValues(*cam_keys.dist, cam_keys.dist_file,
+                                       "distortion_parameters", {"k1", "k2", "p1", "p2"})
+                           : std::vector<double>{0, 0, 0, 0};
+    }
+    if (!cam_keys.width || !cam_keys.height) together();
+    cam.width = *cam_keys.width;
+    cam.height = *cam_keys.height;
+    cam.fx = proj[0];
+    cam.fy = proj[1];
+    cam.cx = proj[2];
+    cam.cy = proj[3];
+    cam.distortion = dist;
+    cam.source = cam_file;
     try {
       cam.Validate();
     } catch (const std::exception& ex) {
-      throw std::runtime_error(file + ": camera: " + ex.what());
+      throw std::runtime_error(cam_file + ": camera: " + ex.what());
     }
     c.camera = cam;
   }

@@ -1,16 +1,23 @@
 // Configuration of the VIO programs: a YAML file with VINS-Mono's keys where VINS-Mono has one
-// (docs/backend.md lists them all), mapped onto the option structs of the frontend, the
-// initializer and the estimator. Values the file does not give stay unset (std::nullopt) or at
-// the structs' defaults; the program fills calibration from the sequence.
+// (docs/configuration.md lists them all), mapped onto the option structs of the frontend, the
+// initializer and the estimator. VINS-Mono's and VINS-Fusion's monocular yaml files load
+// unchanged: their keys without an effect here are collected in ignored_keys. Values the file
+// does not give stay unset (std::nullopt) or at the structs' defaults; the program fills
+// calibration from the sequence.
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "mdevio/backend/estimator_options.h"
 #include "mdevio/backend/initializer_options.h"
+#include "mdevio/datasets/sequence.h"
+#include "mdevio/factors/imu_preintegration.h"
 #include "mdevio/frontend/camera_config.h"
 #include "mdevio/frontend/klt_tracker_options.h"
 
@@ -45,11 +52,67 @@ struct DepthSourceConfig {
   int onnx_input_side = 518;     // onnx: shorter input side, a multiple of 14
 };
 
+// IMU noise as the file states it, in one of two conventions (docs/configuration.md):
+//  - VINS-Mono's keys acc_n, gyr_n, acc_w, gyr_w keep VINS-Mono's meaning: per-sample standard
+//    deviations at the IMU rate (its preintegration adds their squares per IMU step, without dt);
+//  - Kalibr's keys accelerometer_noise_density, gyroscope_noise_density,
+//    accelerometer_random_walk, gyroscope_random_walk: continuous-time densities, the unit of
+//    ImuNoiseParams and of a sequence's sensor.yaml.
+// Giving both keys of one quantity is an error.
+struct ImuNoiseConfig {
+  std::optional<double> acc_n, gyr_n, acc_w, gyr_w;  // VINS-Mono, per sample
+  std::optional<double> acc_density, gyr_density;    // Kalibr *_noise_density
+  std::optional<double> acc_walk, gyr_walk;          // Kalibr *_random_walk
+  bool any_vins() const { return acc_n || gyr_n || acc_w || gyr_w; }
+};
+
+// VINS-Mono's per-sample values at IMU sample period dt_s as the continuous densities that give
+// ImuPreintegration the covariance VINS-Mono's IntegrationBase computes (docs/configuration.md):
+// VINS-Mono feeds each midpoint step two independent half-weighted samples of variance sigma^2,
+// i.e. sigma^2 dt^2 / 2 on the velocity, where a density q gives q^2 dt; its bias walk adds
+// sigma^2 dt^2 where a density gives q^2 dt.
+inline double VinsWhiteNoiseToDensity(double sigma, double dt_s) {
+  return sigma * std::sqrt(0.5 * dt_s);
+}
+inline double VinsRandomWalkToDensity(double sigma, double dt_s) {
+  return sigma * std::sqrt(dt_s);
+}
+
+// The run's noise densities into *out (acc_n ... gyr_w of ImuNoiseParams): per quantity the
+// Kalibr key, else the VINS-Mono key converted at imu_period_s, else the sequence's density.
+// Returns one line saying where each value came from. Throws std::runtime_error
+// "<file>: key '<key>': ..." when neither the file nor the sequence states a quantity, or when a
+// VINS-Mono key needs a conversion and imu_period_s is not > 0.
+std::string ResolveImuNoise(const ImuNoiseConfig& noise, const datasets::ImuCalibration& sequence,
+                            double imu_period_s, const std::string& file,
+                            const std::string& sequence_name, ImuNoiseParams* out);
+
+// VINS-Mono's `freq` (feature_tracker): the frontend tracks every image, and a frame goes on to
+// the estimator when round(published / (t - t_start)) <= freq; when that rate is within 1 % of
+// freq the count restarts from the frame. The first image only starts the clock, as in
+// VINS-Mono; a gap over 1 s or a step back in time restarts it. freq <= 0: every frame.
+class PublishRateGate {
+ public:
+  explicit PublishRateGate(double freq_hz) : freq_hz_(freq_hz) {}
+  // Whether the frame at t_ns is published; call once per tracked frame, in time order.
+  bool Accept(int64_t t_ns);
+
+ private:
+  double freq_hz_;
+  bool started_ = false;
+  int64_t start_t_ns_ = 0, last_t_ns_ = 0;
+  int count_ = 1;  // published since start_t_ns_, plus one (VINS-Mono's pub_count)
+};
+
 struct VioConfig {
   std::optional<CameraConfig> camera;        // image_width/height, projection/distortion
-  std::optional<Eigen::Matrix3d> R_i_c;      // extrinsicRotation: camera in the IMU frame
-  std::optional<Eigen::Vector3d> p_i_c;      // extrinsicTranslation
-  std::optional<double> acc_n, gyr_n, acc_w, gyr_w;
+  std::optional<Eigen::Matrix3d> R_i_c;      // extrinsicRotation / body_T_cam0: camera in IMU
+  std::optional<Eigen::Vector3d> p_i_c;      // extrinsicTranslation / body_T_cam0
+  ImuNoiseConfig noise;
+  std::optional<double> freq_hz;  // VINS-Mono freq; unset or 0: every frame to the estimator
+  // Keys of VINS-Mono / VINS-Fusion files that have no effect here (topics, output paths, loop
+  // closure, visualization, ...), in file order; the program prints them on one warning line.
+  std::vector<std::string> ignored_keys;
   backend::EstimatorOptions estimator;
   backend::InitializerOptions init;
   KltTrackerOptions tracker;
@@ -62,7 +125,8 @@ struct VioConfig {
 
 // Throws std::runtime_error "<file>: key '<key>': <what>" for an unknown key or an invalid
 // value, "<file>: ..." for an unreadable file or a YAML syntax error. An OpenCV "%YAML:1.0"
-// header line is skipped. An empty file gives the defaults.
+// header line is skipped. An empty file gives the defaults. VINS-Fusion's cam0_calib names a
+// camera file relative to this file's folder; its keys are read as this file's camera keys.
 VioConfig LoadVioConfig(const std::string& file);
 
 }  // namespace mdevio::vio

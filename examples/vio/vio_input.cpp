@@ -1,5 +1,6 @@
 #include "vio_input.h"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <mutex>
@@ -86,6 +87,15 @@ VioInput InputFromSequence(datasets::Sequence sequence) {
   in.image = [s = seq.get()](size_t k) { return datasets::LoadFrameImage(*s, k); };
   in.owner = seq;
   return in;
+}
+
+double MedianImuPeriod(const std::vector<ImuSample>& samples) {
+  if (samples.size() < 2) return 0.0;
+  std::vector<int64_t> dt;
+  dt.reserve(samples.size() - 1);
+  for (size_t k = 1; k < samples.size(); ++k) dt.push_back(samples[k].t_ns - samples[k - 1].t_ns);
+  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+  return dt[dt.size() / 2] * 1e-9;
 }
 
 VioInput InputFromSimulator(const std::string& preset, uint64_t seed, double duration_s,

@@ -42,6 +42,10 @@ struct VioInput {
 // rigid transform.
 VioInput InputFromSequence(datasets::Sequence sequence);
 
+// The median interval between consecutive IMU samples, s (0 with fewer than two samples): the
+// period at which VINS-Mono's per-sample noise values are converted (vio_config.h).
+double MedianImuPeriod(const std::vector<ImuSample>& samples);
+
 // A simulator suite preset rendered on the fly (mdevio::sim::MakeSuiteScenario).
 VioInput InputFromSimulator(const std::string& preset, uint64_t seed, double duration_s,
                             const std::string& shared_data_dir);

@@ -195,6 +195,12 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
 
   try {
     mdevio::vio::VioConfig cfg = mdevio::vio::LoadVioConfig(config_path);
+    if (!cfg.ignored_keys.empty()) {
+      std::string keys;
+      for (const std::string& k : cfg.ignored_keys) keys += (keys.empty() ? "" : ", ") + k;
+      std::printf("warning: %s: ignored (no effect in this program; docs/configuration.md): %s\n",
+                  config_path.c_str(), keys.c_str());
+    }
     if (fixed_variant) cfg.variant = *fixed_variant;
     else if (!variant_name.empty()) cfg.variant = ParseVariant(variant_name);
     ApplyVariant(&cfg);
@@ -241,17 +247,17 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
       eo.T_b_c.linear() = *cfg.R_i_c;
       eo.T_b_c.translation() = *cfg.p_i_c;
     }
-    auto noise = [&](const std::optional<double>& c, double seq, const char* key) {
-      const double v = c.value_or(seq);
-      if (!(v > 0.0))
-        throw std::runtime_error(config_path + ": key '" + key + "': the sequence '" + input.name +
-                                 "' states no IMU noise; give " + key + " in the configuration");
-      return v;
-    };
-    eo.imu.acc_n = noise(cfg.acc_n, input.imu.acc_n, "acc_n");
-    eo.imu.gyr_n = noise(cfg.gyr_n, input.imu.gyr_n, "gyr_n");
-    eo.imu.acc_w = noise(cfg.acc_w, input.imu.acc_w, "acc_w");
-    eo.imu.gyr_w = noise(cfg.gyr_w, input.imu.gyr_w, "gyr_w");
+    // IMU noise: the file's keys in their own convention, converted to densities at the
+    // stream's sample period; the rest from the sequence's sensor.yaml (densities).
+    const double imu_period_s = mdevio::vio::MedianImuPeriod(input.imu_samples);
+    const std::string noise_line = mdevio::vio::ResolveImuNoise(
+        cfg.noise, input.imu, imu_period_s, config_path, input.name, &eo.imu);
+    std::printf("%s\n", noise_line.c_str());
+    if (cfg.noise.any_vins() && input.imu.rate_hz > 0 &&
+        std::abs(input.imu.rate_hz * imu_period_s - 1.0) > 0.05)
+      std::printf("warning: the sequence states rate_hz %g but its IMU samples come every %.6g s; "
+                  "VINS-Mono's per-sample noise keys were converted at the samples' period\n",
+                  input.imu.rate_hz, imu_period_s);
     eo.Validate();
 
     // num_threads is the whole pipeline's budget: OpenCV's image work included.
@@ -316,7 +322,12 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
     const int64_t first_t = input.frame_t_ns.front();
     const int64_t imu_first_t = input.imu_samples.front().t_ns;
     int64_t init_t = -1;
-    int frames_done = 0, reinit = 0, bridged = 0, skipped_before_imu = 0;
+    int frames_done = 0, reinit = 0, bridged = 0, skipped_before_imu = 0, frames_tracked = 0;
+    // VINS-Mono's freq: every image is tracked, frames at about freq Hz reach the estimator.
+    mdevio::vio::PublishRateGate gate(cfg.freq_hz.value_or(0.0));
+    if (cfg.freq_hz && *cfg.freq_hz > 0)
+      std::printf("freq %g: every image is tracked, about %g frames per second go to the "
+                  "estimator\n", *cfg.freq_hz, *cfg.freq_hz);
     std::vector<double> scale_jumps;
     bool imu_ended = false, tracked_any = false;
     double next_progress_s = progress_every_s;
@@ -387,10 +398,15 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
       const double fe_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_fe)
               .count();
+      ++frames_tracked;
+      frontend_ms.push_back(fe_ms);
+      if (!gate.Accept(t_img)) {
+        pipeline_cpu_s += static_cast<double>(std::clock() - cpu_frame0) / CLOCKS_PER_SEC;
+        continue;  // tracked only; the next published frame carries the tracks on
+      }
       const mdevio::backend::EstimatorFrameOutput out = estimator.ProcessFrame(ff);
       pipeline_cpu_s += static_cast<double>(std::clock() - cpu_frame0) / CLOCKS_PER_SEC;
       ++frames_done;
-      frontend_ms.push_back(fe_ms);
       if (out.initialized) backend_ms.push_back(out.total_ms);
       depth_priors_total += out.depth_priors;
       ordinal_total += out.ordinal_priors;
@@ -449,6 +465,9 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
     const double seq_s = (input.frame_t_ns.back() - input.frame_t_ns.front()) * 1e-9;
     std::printf("summary: sequence %s, %d frames, %.1f s\n", input.name.c_str(), frames_done,
                 seq_s);
+    if (frames_tracked != frames_done)
+      std::printf("  freq %g: %d frames tracked, %d of them to the estimator\n",
+                  cfg.freq_hz.value_or(0.0), frames_tracked, frames_done);
     if (skipped_before_imu > 0)
       std::printf("  %d frames before the first IMU sample skipped\n", skipped_before_imu);
     if (imu_ended) std::printf("  the IMU ends before the images: stopped there\n");
@@ -484,7 +503,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                   worker->provider().name().c_str(), static_cast<long long>(ws.submitted),
                   static_cast<long long>(ws.dropped), static_cast<long long>(ws.failed),
                   static_cast<long long>(ws.empty_maps), ws.compute_ms_mean, ws.compute_ms_p95,
-                  100.0 * ws.UsableMapShare(frames_done));
+                  100.0 * ws.UsableMapShare(frames_tracked));
       std::printf("  depth maps in the estimator: %lld sampled into window frames, %lld too "
                   "late (frame gone)\n", static_cast<long long>(ms.attached),
                   static_cast<long long>(ms.too_late));
