@@ -40,7 +40,13 @@ add_test(NAME vio_e2e_dr_mdi_flicker_lowtex
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_e2e_depth.sh ${_vio} ${_eval} ${_config}
                  ${CMAKE_CURRENT_BINARY_DIR}/dr_mdi_flicker lowtex_corridor 1 12 sim_flicker
                  0.03 0.95 0 100 --variant dr_mdi)
-set_tests_properties(vio_e2e_rich_handheld vio_e2e_fast_stairwell_no_reset
+# VINS-Mono's freq: 4 s of the 20 Hz textured room with freq 10 sends every second frame to the
+# estimator (frames 2, 4, ...); without the key every frame.
+add_test(NAME vio_freq_halves_the_estimator_frames
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_freq.sh ${_vio} ${_config}
+                 ${CMAKE_CURRENT_BINARY_DIR}/freq rich_handheld 1 4)
+set_tests_properties(vio_freq_halves_the_estimator_frames vio_e2e_rich_handheld
+                     vio_e2e_fast_stairwell_no_reset
                      vio_repeatable_under_load vio_e2e_dr_orc_mdi_long_ground
                      vio_e2e_inverse_dift_rich_handheld vio_e2e_dr_mdi_flicker_lowtex PROPERTIES
                      LABELS e2e TIMEOUT 600)
