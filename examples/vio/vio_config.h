@@ -101,7 +101,7 @@ class PublishRateGate {
   double freq_hz_;
   bool started_ = false;
   int64_t start_t_ns_ = 0, last_t_ns_ = 0;
-  int count_ = 1;  // published since start_t_ns_, plus one (VINS-Mono's pub_count)
+  int count_ = 1;  // frames published since start_t_ns_, the one at start_t_ns_ counted
 };
 
 struct VioConfig {
