@@ -47,7 +47,13 @@ add_test(NAME batch_e2e
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_e2e.sh ${CMAKE_BINARY_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/batch 0.02)
 set_tests_properties(batch_e2e PROPERTIES LABELS e2e TIMEOUT 600)
-set_tests_properties(vio_e2e_rich_handheld vio_e2e_fast_stairwell_no_reset
+# VINS-Mono's freq: 4 s of the 20 Hz textured room with freq 10 sends every second frame to the
+# estimator (frames 2, 4, ...); without the key every frame.
+add_test(NAME vio_freq_halves_the_estimator_frames
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_freq.sh ${_vio} ${_config}
+                 ${CMAKE_CURRENT_BINARY_DIR}/freq rich_handheld 1 4)
+set_tests_properties(vio_freq_halves_the_estimator_frames vio_e2e_rich_handheld
+                     vio_e2e_fast_stairwell_no_reset
                      vio_repeatable_under_load vio_e2e_dr_orc_mdi_long_ground
                      vio_e2e_inverse_dift_rich_handheld vio_e2e_dr_mdi_flicker_lowtex PROPERTIES
                      LABELS e2e TIMEOUT 600)
