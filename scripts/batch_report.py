@@ -53,11 +53,21 @@ def fmt(v, spec='.4f'):
 
 
 def tables(rows, baseline):
-    seqs = list(dict.fromkeys(r['sequence'] for r in rows))
-    cases = list(dict.fromkeys(case_name(r) for r in rows))
-    if baseline in cases:
-        cases.remove(baseline)
-        cases.insert(0, baseline)
+    suite = ['rich_handheld', 'lowtex_corridor', 'ground_street', 'fast_stairwell',
+             'long_ground_10hz', 'blank_walls', 'gentle_start', 'dim_fast_blur', 'euroc_mav']
+    seqs = sorted(dict.fromkeys(r['sequence'] for r in rows),
+                  key=lambda s: (suite.index(s) if s in suite else len(suite), s))
+    # The paper's order: the baseline, then per network the variants in Table 2's order.
+    variants = ['baseline', 'mdi', 'dr_mdi', 'orc_mdi', 'dr_orc_mdi', 'inverse_dift', 'metric_dift']
+    nets = ['none', 'sim_stable', 'sim_flicker']
+    order = {}
+    for r in rows:
+        order.setdefault(case_name(r), (
+            case_name(r) != baseline,
+            nets.index(r['network']) if r['network'] in nets else len(nets), r['network'],
+            r['gate'] == 'nogate',
+            variants.index(r['variant']) if r['variant'] in variants else len(variants)))
+    cases = sorted(order, key=lambda c: order[c])
     cell = defaultdict(list)
     for r in rows:
         cell[(case_name(r), r['sequence'])].append(r)
