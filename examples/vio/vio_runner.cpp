@@ -378,10 +378,12 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_img0)
               .count();
       const std::clock_t cpu_frame0 = std::clock();
+      const bool to_estimator = gate.Accept(t_img);  // freq (VINS-Mono's publish rule)
       if (worker) {
         // The worker sees the frame now; whatever became usable by this frame's time reaches
-        // the estimator (offline: in dataset time, so the run repeats).
-        worker->Submit(image, t_img);
+        // the estimator (offline: in dataset time, so the run repeats). Only frames that go on
+        // to the estimator are worth a network run; DIFT tracks with the newest map anyway.
+        if (to_estimator) worker->Submit(image, t_img);
         for (mdevio::depth::DepthPrediction& p : worker->TakeReady(t_img)) {
           if (p.map.empty()) continue;  // counted by the worker
           estimator.AddDepthMap(p.t_ns, p.map, p.kind, image_size);
@@ -400,7 +402,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
               .count();
       ++frames_tracked;
       frontend_ms.push_back(fe_ms);
-      if (!gate.Accept(t_img)) {
+      if (!to_estimator) {
         pipeline_cpu_s += static_cast<double>(std::clock() - cpu_frame0) / CLOCKS_PER_SEC;
         continue;  // tracked only; the next published frame carries the tracks on
       }
