@@ -505,7 +505,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                   worker->provider().name().c_str(), static_cast<long long>(ws.submitted),
                   static_cast<long long>(ws.dropped), static_cast<long long>(ws.failed),
                   static_cast<long long>(ws.empty_maps), ws.compute_ms_mean, ws.compute_ms_p95,
-                  100.0 * ws.UsableMapShare(frames_tracked));
+                  100.0 * ws.UsableMapShare(frames_done));  // the frames the estimator saw
       std::printf("  depth maps in the estimator: %lld sampled into window frames, %lld too "
                   "late (frame gone)\n", static_cast<long long>(ms.attached),
                   static_cast<long long>(ms.too_late));

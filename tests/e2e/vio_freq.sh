@@ -23,6 +23,8 @@ submitted=$(grep -oE 'depth worker \([^)]*\): [0-9]+ submitted' "$work/vio.log" 
   awk '{ print $1 }')
 [[ "$submitted" -eq $backend ]] ||
   { echo "depth worker got $submitted frames, the estimator $backend"; exit 1; }
+share=$(grep -oE 'frames with a usable map [0-9]+%' "$work/vio.log" | grep -oE '[0-9]+')
+[[ "$share" -ge 90 ]] || { echo "usable maps on $share % of the estimator's frames"; exit 1; }
 # Frames 2, 4, 6, ... of the tracked ones.
 expected=$(( (tracked - 1) / 2 ))
 [[ $backend -eq $expected ]] ||
