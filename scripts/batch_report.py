@@ -199,10 +199,11 @@ def plots(out, rows, seqs, cases, seed):
             continue
         fig, ax = plt.subplots(1, 3, figsize=(18, 5.5))
         gt_drawn = False
-        for c in cases:
+        for ci, c in enumerate(cases):
             r = runs.get(c)
             if not r:
                 continue
+            col = f'C{ci % 10}'  # one colour per case in all three panels
             d = os.path.join(out, r['run_dir'])
             try:
                 gt, est = tum(os.path.join(d, 'gt.txt')), tum(os.path.join(d, 'traj.txt'))
@@ -219,14 +220,14 @@ def plots(out, rows, seqs, cases, seed):
                 ax[0].plot(gt[:, 1], gt[:, 2], 'k-', lw=2.5, alpha=0.35, label='ground truth')
                 gt_drawn = True
             lw = 1.6 if c == 'baseline' else 1.0
-            ax[0].plot(p[:, 0], p[:, 1], lw=lw, label=c)
-            ax[1].plot(t - gt[0, 0], np.linalg.norm(p - g, axis=1), lw=lw, label=c)
+            ax[0].plot(p[:, 0], p[:, 1], lw=lw, color=col, label=c)
+            ax[1].plot(t - gt[0, 0], np.linalg.norm(p - g, axis=1), lw=lw, color=col, label=c)
             tracked = timing[:, 7] == 1
             tt = (timing[:, 0] - timing[0, 0]) * 1e-9
             if c == 'baseline':
                 ax[2].plot(tt[tracked], timing[tracked, 5], 'k-', lw=1, label='tracked features')
             elif timing.shape[1] > 11:
-                ax[2].plot(tt[tracked], timing[tracked, 11], lw=0.8, label=f'r_D {c}')
+                ax[2].plot(tt[tracked], timing[tracked, 11], lw=0.8, color=col, label=f'r_D {c}')
         ax[0].set_title(f'{s}, seed {seed}: top view (Sim(3)-aligned)')
         ax[0].set_xlabel('x (m)'), ax[0].set_ylabel('y (m)'), ax[0].axis('equal')
         ax[1].set_title('position error over time'), ax[1].set_xlabel('t (s)')
@@ -237,7 +238,7 @@ def plots(out, rows, seqs, cases, seed):
             a.legend(fontsize=7)
         fig.tight_layout()
         name = os.path.join('plots', f'{s}_s{seed}.png')
-        fig.savefig(os.path.join(out, name), dpi=90)
+        fig.savefig(os.path.join(out, name), dpi=75)
         plt.close(fig)
         made.append((s, name))
     return made
