@@ -21,6 +21,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MdevioWarnings)
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -34,6 +35,8 @@ add_subdirectory(evaluation)
 add_subdirectory(datasets)
 add_subdirectory(depth)
 add_subdirectory(backend)
+# cmake --install: headers, libraries and the mdevio package config (README "Installing").
+include(MdevioInstall)
 
 if(MDEVIO_BUILD_EXAMPLES)
   add_subdirectory(examples)

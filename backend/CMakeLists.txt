@@ -39,3 +39,10 @@ target_compile_features(mdevio_backend PUBLIC cxx_std_17)
 set_target_properties(mdevio_backend PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mdevio_set_warnings(mdevio_backend)
 # --- end estimator ---
+
+# backend_init is installed too: mdevio::backend links it publicly. One header directory holds
+# both libraries' headers.
+set_target_properties(mdevio_backend_init PROPERTIES EXPORT_NAME backend_init)
+set_target_properties(mdevio_backend PROPERTIES EXPORT_NAME backend)
+install(TARGETS mdevio_backend_init mdevio_backend EXPORT mdevioTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -23,6 +23,14 @@ target_link_libraries(mdevio_depth
 target_compile_features(mdevio_depth PUBLIC cxx_std_17)
 set_target_properties(mdevio_depth PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mdevio_set_warnings(mdevio_depth)
+# mdevio_depth_providers is not installed (it needs the simulator and the dataset readers), so
+# neither are its headers.
+set_target_properties(mdevio_depth PROPERTIES EXPORT_NAME depth)
+install(TARGETS mdevio_depth EXPORT mdevioTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN "onnx_depth_provider.h" EXCLUDE
+        PATTERN "file_depth_provider.h" EXCLUDE
+        PATTERN "simulated_depth_provider.h" EXCLUDE)
 
 add_library(mdevio_depth_providers
   src/onnx_depth_provider.cpp

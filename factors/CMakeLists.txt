@@ -7,3 +7,7 @@ target_include_directories(mdevio_factors INTERFACE
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(mdevio_factors INTERFACE Eigen3::Eigen Ceres::ceres)
 target_compile_features(mdevio_factors INTERFACE cxx_std_17)
+# Its own export set, so that find_package(mdevio COMPONENTS factors) loads no OpenCV.
+set_target_properties(mdevio_factors PROPERTIES EXPORT_NAME factors)
+install(TARGETS mdevio_factors EXPORT mdevioFactorsTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -25,6 +25,9 @@ target_link_libraries(mdevio_frontend
 target_compile_features(mdevio_frontend PUBLIC cxx_std_17)
 set_target_properties(mdevio_frontend PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mdevio_set_warnings(mdevio_frontend)
+set_target_properties(mdevio_frontend PROPERTIES EXPORT_NAME frontend)
+install(TARGETS mdevio_frontend EXPORT mdevioTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The detector's per-pixel eigenvalue loop only vectorizes when sqrt need not set errno (its
 # argument is a sum of squares, never negative).
 set_source_files_properties(src/shi_tomasi_detector.cpp PROPERTIES
