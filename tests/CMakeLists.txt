@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Labels (docs/README "Tests"): unit (self-contained), data (reads ../shared/data, skips when it
-# is absent), e2e (whole programs on simulated sequences). Each test has a timeout.
+# is absent), e2e (whole programs on simulated sequences), install (cmake --install and an
+# out-of-tree consumer, tests/install/). Each test has a timeout.
 # mdevio_add_test(<name> [LIBS...]): one GoogleTest executable from <name>.cpp, labelled data
 # when its source refers to MDEVIO_SHARED_DATA, unit otherwise.
 function(mdevio_add_test name)
@@ -25,6 +26,7 @@ function(mdevio_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_label} TIMEOUT 900)
 endfunction()
 
-foreach(dir factors frontend depth backend_init backend evaluation datasets simulator vio e2e)
+foreach(dir factors frontend depth backend_init backend evaluation datasets simulator vio e2e
+            install)
   add_subdirectory(${dir})
 endforeach()
