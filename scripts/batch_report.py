@@ -172,23 +172,16 @@ def plots(out, rows, seqs, cases, seed):
         a = np.loadtxt(path, comments='#', ndmin=2)
         return a if a.size else None
 
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from plot_trajectory import associate, umeyama  # the trajectory plot's alignment
+
     def aligned(gt, est):
-        idx = np.clip(np.searchsorted(gt[:, 0], est[:, 0]), 1, len(gt) - 1)
-        prev = idx - 1
-        pick = np.where(np.abs(gt[prev, 0] - est[:, 0]) < np.abs(gt[idx, 0] - est[:, 0]), prev, idx)
-        ok = np.abs(gt[pick, 0] - est[:, 0]) < 0.01
-        g, e = gt[pick[ok], 1:4], est[ok, 1:4]
-        if len(e) < 3:
+        g_idx, e_idx = associate(gt[:, 0], est[:, 0], 0.01)
+        if len(e_idx) < 3:
             return None
-        mg, me = g.mean(0), e.mean(0)  # Umeyama, Sim(3): g ~ s R e + t
-        U, D, Vt = np.linalg.svd((g - mg).T @ (e - me) / len(e))
-        S = np.eye(3)
-        if np.linalg.det(U) * np.linalg.det(Vt) < 0:
-            S[2, 2] = -1
-        R = U @ S @ Vt
-        s = np.trace(np.diag(D) @ S) / ((e - me) ** 2).sum(1).mean()
-        p = (s * (R @ e.T)).T + (mg - s * R @ me)
-        return est[ok, 0], p, g
+        g, e = gt[g_idx, 1:4], est[e_idx, 1:4]
+        s, R, t = umeyama(e, g, with_scale=True)  # Sim(3): g ~ s R e + t
+        return est[e_idx, 0], (s * (R @ e.T)).T + t, g
 
     made = []
     os.makedirs(os.path.join(out, 'plots'), exist_ok=True)
