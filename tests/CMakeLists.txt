@@ -27,6 +27,7 @@ function(mdevio_add_test name)
 endfunction()
 
 foreach(dir factors frontend depth backend_init backend evaluation datasets simulator vio e2e
+            reliability
             install)
   add_subdirectory(${dir})
 endforeach()

@@ -73,6 +73,13 @@ void EstimatorOptions::Validate() const {
           min_features_for_outlier_check, "must be >= 1");
   Require(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0,
           "EstimatorOptions.max_outlier_fraction", max_outlier_fraction, "must be in (0, 1]");
+  Require(std::isfinite(max_imu_gap_s) && max_imu_gap_s > 0.0, "EstimatorOptions.max_imu_gap_s",
+          max_imu_gap_s, "must be finite and > 0");
+  Require(std::isfinite(acc_range_mps2) && acc_range_mps2 >= 0.0,
+          "EstimatorOptions.acc_range_mps2", acc_range_mps2, "must be finite and >= 0 (0: unknown)");
+  Require(std::isfinite(gyr_range_radps) && gyr_range_radps >= 0.0,
+          "EstimatorOptions.gyr_range_radps", gyr_range_radps,
+          "must be finite and >= 0 (0: unknown)");
   Require(std::isfinite(max_bridge_s) && max_bridge_s >= 0.0, "EstimatorOptions.max_bridge_s",
           max_bridge_s, "must be finite and >= 0");
   Positive(bridge_velocity_sigma_mps, "EstimatorOptions.bridge_velocity_sigma_mps");

@@ -127,14 +127,30 @@ CameraPoses SlidingWindowEstimator::CameraPosesOfWindow() const {
   return poses;
 }
 
-void SlidingWindowEstimator::ProcessImu(const ImuSample& sample) {
-  if (!imu_.empty() && sample.t_ns <= imu_.back().t_ns) {
-    std::ostringstream os;
-    os << "SlidingWindowEstimator::ProcessImu: sample at t_ns " << sample.t_ns
-       << " is not after the previous one (" << imu_.back().t_ns << ")";
-    throw std::invalid_argument(os.str());
+bool SlidingWindowEstimator::ProcessImu(const ImuSample& sample) {
+  // A driver glitch must not end the run: bad samples are dropped and counted, never used.
+  if (!sample.acc.allFinite() || !sample.gyr.allFinite()) {
+    ++imu_stats_.non_finite;
+    return false;
   }
+  if (!imu_.empty() && sample.t_ns <= imu_.back().t_ns) {
+    ++imu_stats_.non_increasing;
+    return false;
+  }
+  if (!imu_.empty()) {
+    const double dt = (sample.t_ns - imu_.back().t_ns) * 1e-9;
+    if (dt > options_.max_imu_gap_s) {
+      ++imu_stats_.gaps;
+      imu_stats_.longest_gap_s = std::max(imu_stats_.longest_gap_s, dt);
+    }
+  }
+  const double acc_range = options_.acc_range_mps2, gyr_range = options_.gyr_range_radps;
+  if ((acc_range > 0 && sample.acc.cwiseAbs().maxCoeff() >= acc_range) ||
+      (gyr_range > 0 && sample.gyr.cwiseAbs().maxCoeff() >= gyr_range))
+    ++imu_stats_.saturated;
+  ++imu_stats_.accepted;
   imu_.push_back(sample);
+  return true;
 }
 
 std::vector<ImuSample> SlidingWindowEstimator::ImuBetween(int64_t t0_ns, int64_t t1_ns) const {

@@ -1,6 +1,8 @@
 #include "mdevio/depth/affine_alignment.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 namespace mdevio::depth {
@@ -15,6 +17,36 @@ bool IsInlier(const DepthCorrespondence& c, double s, double t, double ratio) {
 }
 
 }  // namespace
+
+double RankCorrelation(const std::vector<DepthCorrespondence>& c) {
+  // Spearman: Pearson's correlation of the ranks (ties share their mean rank).
+  const size_t n = c.size();
+  if (n < 3) return 0.0;
+  auto ranks = [n](const std::vector<double>& v) {
+    std::vector<size_t> idx(n);
+    std::iota(idx.begin(), idx.end(), size_t{0});
+    std::sort(idx.begin(), idx.end(), [&v](size_t a, size_t b) { return v[a] < v[b]; });
+    std::vector<double> r(n);
+    for (size_t i = 0; i < n;) {
+      size_t j = i;
+      while (j + 1 < n && v[idx[j + 1]] == v[idx[i]]) ++j;
+      for (size_t k = i; k <= j; ++k) r[idx[k]] = 0.5 * static_cast<double>(i + j);
+      i = j + 1;
+    }
+    return r;
+  };
+  std::vector<double> d(n), l(n);
+  for (size_t i = 0; i < n; ++i) d[i] = c[i].d, l[i] = c[i].lambda;
+  const std::vector<double> rd = ranks(d), rl = ranks(l);
+  const double m = 0.5 * static_cast<double>(n - 1);
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sxy += (rd[i] - m) * (rl[i] - m);
+    sxx += (rd[i] - m) * (rd[i] - m);
+    syy += (rl[i] - m) * (rl[i] - m);
+  }
+  return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
+}
 
 AffineFit FitAffineLeastSquares(const std::vector<DepthCorrespondence>& c) {
   // min sum (lambda - s d - t)^2: the 2x2 normal equations. Unweighted: a triangulated inverse
@@ -62,6 +94,19 @@ AffineFit FitAffine(const std::vector<DepthCorrespondence>& all, const AffineAli
     std::ostringstream os;
     os << "too few correspondences (" << c.size() << " < min_correspondences "
        << o.min_correspondences << ")";
+    fit.refused = os.str();
+    return fit;
+  }
+  // A map unrelated to the scene (a failed network, a wrong file) fits some (s > 0, t) too, with
+  // s near 0 and t at the mean: refuse unless the values order the features as the geometry
+  // does, beyond chance (Spearman's rho, sqrt(n - 1) rho ~ N(0, 1) for unrelated values).
+  fit.rank_correlation = RankCorrelation(c);
+  const double z = fit.rank_correlation * std::sqrt(static_cast<double>(c.size()) - 1.0);
+  if (z < o.min_rank_correlation_z) {
+    std::ostringstream os;
+    os << "the network does not order the features as the geometry does (rank correlation "
+       << fit.rank_correlation << " over " << c.size() << ", z " << z
+       << " < min_rank_correlation_z " << o.min_rank_correlation_z << ")";
     fit.refused = os.str();
     return fit;
   }

@@ -27,6 +27,8 @@ void AffineAlignmentOptions::Validate() const {
           "must be >= 1");
   Require(Finite(inlier_ratio) && inlier_ratio > 0.0 && inlier_ratio < 1.0,
           "depth.alignment.inlier_ratio", inlier_ratio, "must be in (0, 1)");
+  Require(Finite(min_rank_correlation_z), "depth.alignment.min_rank_correlation_z",
+          min_rank_correlation_z, "must be finite (a large negative value turns the test off)");
   Require(Finite(min_inlier_fraction) && min_inlier_fraction > 0.0 && min_inlier_fraction <= 1.0,
           "depth.alignment.min_inlier_fraction", min_inlier_fraction, "must be in (0, 1]");
   Require(Finite(alpha) && alpha > 0.0 && alpha <= 1.0, "depth.alignment.alpha", alpha,

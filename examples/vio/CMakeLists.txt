@@ -3,7 +3,7 @@
 # and the runner (examples/variants/ builds one program per variant on it).
 find_package(CLI11 CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
-add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp vio_runner.cpp)
+add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp vio_runner.cpp fault_injection.cpp)
 add_library(mdevio::vio_app ALIAS mdevio_vio_app)
 # examples/ for camera_from_calibration.h, shared with frontend_suite.
 target_include_directories(mdevio_vio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)

@@ -413,6 +413,12 @@ VioConfig LoadVioConfig(const std::string& file) {
       e.min_features_for_outlier_check = Integer(v, file, key, 1);
     } else if (key == "max_abs_td") {
       e.max_abs_td_s = Positive(v, file, key);
+    } else if (key == "max_imu_gap_s") {
+      e.max_imu_gap_s = Positive(v, file, key);
+    } else if (key == "imu_acc_range") {
+      e.acc_range_mps2 = NonNegative(v, file, key);
+    } else if (key == "imu_gyr_range") {
+      e.gyr_range_radps = NonNegative(v, file, key);
     } else if (key == "max_bridge_s") {
       e.max_bridge_s = Number(v, file, key);
       if (e.max_bridge_s < 0) ConfigError(file, key, "must be >= 0 (0: never bridge)");
@@ -490,10 +496,15 @@ VioConfig LoadVioConfig(const std::string& file) {
       e.depth.alignment.per_frame = Flag(v, file, key);
     } else if (key == "alignment_alpha") {
       e.depth.alignment.alpha = Positive(v, file, key);
+      if (e.depth.alignment.alpha > 1.0) ConfigError(file, key, "must be in (0, 1]");
+    } else if (key == "alignment_min_rank_correlation_z") {
+      e.depth.alignment.min_rank_correlation_z = Number(v, file, key);
     } else if (key == "alignment_inlier_ratio") {
       e.depth.alignment.inlier_ratio = Positive(v, file, key);
+      if (e.depth.alignment.inlier_ratio >= 1.0) ConfigError(file, key, "must be in (0, 1)");
     } else if (key == "alignment_min_ray_angle") {
       e.depth.alignment.min_ray_angle_deg = NonNegative(v, file, key);
+      if (e.depth.alignment.min_ray_angle_deg >= 90.0) ConfigError(file, key, "must be in [0, 90) deg");
     } else if (key == "alignment_min_correspondences") {
       e.depth.alignment.min_correspondences = Integer(v, file, key, 3);
     } else {

@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/core/utils/filesystem.hpp>
@@ -32,6 +34,7 @@
 
 #include "camera_from_calibration.h"
 #include "mdevio/backend/sliding_window_estimator.h"
+#include "mdevio/datasets/dataset_error.h"
 #include "mdevio/datasets/euroc_reader.h"
 #include "mdevio/datasets/m3ed_reader.h"
 #include "mdevio/datasets/tartanair_reader.h"
@@ -42,10 +45,21 @@
 #include "mdevio/factors/so3.h"
 #include "mdevio/frontend/camera_model.h"
 #include "mdevio/frontend/klt_tracker.h"
+#include "fault_injection.h"
 #include "vio_config.h"
 #include "vio_input.h"
 
 namespace {
+
+// Resident set size of this process, MB (Linux /proc; 0 where unavailable): the endurance
+// check reads it from the timing file (docs/reliability.md).
+double ResidentMb() {
+  std::ifstream statm("/proc/self/statm");
+  long long pages_total = 0, pages_resident = 0;
+  if (!(statm >> pages_total >> pages_resident)) return 0.0;
+  static const double page_mb = static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+  return static_cast<double>(pages_resident) * page_mb;
+}
 
 double SortedPercentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -164,6 +178,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
   double progress_every_s = 5.0;
   bool quiet = false;
   std::string variant_name, depth_source;
+  std::vector<std::string> fault_args;
   auto* src = app.add_option_group("sequence");
   src->add_option("--euroc", euroc, "EuRoC sequence root (folder holding mav0/)");
   src->add_option("--tartan", tartan, "TartanAir v1 or TartanGround trajectory folder (with imu/)");
@@ -191,6 +206,10 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
   app.add_option("--depth-source", depth_source,
                  "depth maps: sim_stable, sim_flicker, files, onnx, none (overrides the key "
                  "'depth_source')");
+  app.add_option("--fault", fault_args,
+                 "inject a fault, NAME[=VALUE] (repeatable): drop_frames=P, imu_gap=T:D, "
+                 "acc_bias_step=T:B, black_frame=T, blur=T:D[:L], depth_nan[=P], "
+                 "depth_garbage[=P], depth_throw[=P], depth_slow=F (docs/reliability.md)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -219,6 +238,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                                  " needs depth maps: set depth_source (files or onnx)");
       cfg.depth.source = "sim_stable";
     }
+    const mdevio::vio::FaultSpec faults = mdevio::vio::ParseFaults(fault_args);
     mdevio::vio::VioInput input;
     if (!sim.empty()) {
       input = mdevio::vio::InputFromSimulator(sim, seed, duration_s, shared_data);
@@ -236,6 +256,9 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
       mo.imu_yaml = m3ed_imu_yaml;
       input = mdevio::vio::InputFromSequence(mdevio::datasets::ReadM3ed(m3ed, mo));
     }
+
+    const mdevio::vio::FaultCounts fault_counts = mdevio::vio::ApplyFaults(faults, seed, &input);
+    if (faults.any()) std::printf("%s", faults.Describe().c_str());
 
     // Calibration: the configuration overrides the sequence.
     const mdevio::CameraConfig cam =
@@ -268,7 +291,10 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
     std::shared_ptr<const mdevio::CameraModel> camera = mdevio::CreateCameraModel(cam);
     const std::string sequence_root = !euroc.empty() ? euroc : !tartan.empty() ? tartan : "";
     std::unique_ptr<mdevio::depth::DepthProvider> provider =
-        needs_depth ? MakeProvider(cfg.depth, input, sequence_root, seed, config_path) : nullptr;
+        needs_depth ? mdevio::vio::WithDepthFaults(
+                          faults, seed,
+                          MakeProvider(cfg.depth, input, sequence_root, seed, config_path))
+                    : nullptr;
     std::unique_ptr<mdevio::depth::DepthWorker> worker;
     mdevio::DepthKind map_kind = mdevio::DepthKind::kInverse;
     if (provider) {
@@ -281,6 +307,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                                            : mdevio::depth::DepthWorkerMode::kOffline;
       wo.queue_capacity = cfg.depth.queue_capacity;
       wo.latency_s = cfg.depth.latency_s;
+      if (wo.latency_s >= 0) wo.latency_s *= faults.depth_slow;  // else the provider's, scaled
       const std::string provider_name = provider->name();
       worker = std::make_unique<mdevio::depth::DepthWorker>(std::move(provider), wo);
       std::printf("variant %s: depth from %s, %s worker, latency %.0f ms%s\n",
@@ -306,7 +333,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
       timing << "# t_ns frontend_ms solve_ms marginalization_ms backend_ms features iterations "
                 "status(0 initializing, 1 tracking, 2 failure) td_s behind_camera solve_ok "
                 "depth_priors ordinal_priors mdi_initialized alignment_s alignment_t "
-                "frames_with_map alignment_correspondences alignment_inliers depth_gated_out\n";
+                "frames_with_map alignment_correspondences alignment_inliers depth_gated_out rss_mb\n";
     }
     if (!gt_path.empty()) {
       std::ofstream gt(gt_path);
@@ -323,6 +350,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
     const int64_t imu_first_t = input.imu_samples.front().t_ns;
     int64_t init_t = -1;
     int frames_done = 0, reinit = 0, bridged = 0, skipped_before_imu = 0, frames_tracked = 0;
+    int skipped_unreadable = 0, maps_rejected = 0;
     // VINS-Mono's freq: every image is tracked, frames at about freq Hz reach the estimator.
     mdevio::vio::PublishRateGate gate(cfg.freq_hz.value_or(0.0));
     if (cfg.freq_hz && *cfg.freq_hz > 0)
@@ -373,7 +401,28 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
         }
       }
       const auto t_img0 = std::chrono::steady_clock::now();
-      const cv::Mat image = input.image(k);
+      cv::Mat image;
+      try {
+        image = input.image(k);
+      } catch (const mdevio::datasets::DatasetError& e) {
+        // One unreadable or mis-sized image must not end a long run: documented skip.
+        ++skipped_unreadable;
+        std::printf("[%8.2f s] warning: frame skipped: %s\n", (t_img - first_t) * 1e-9, e.what());
+        continue;
+      }
+      if (image.size() != image_size && frames_tracked == 0)
+        throw std::runtime_error("the first image is " + std::to_string(image.cols) + "x" +
+                                 std::to_string(image.rows) + ", the camera (" +
+                                 (cfg.camera ? config_path : input.name + " calibration") +
+                                 ") says " + std::to_string(image_size.width) + "x" +
+                                 std::to_string(image_size.height));
+      if (image.size() != image_size) {
+        ++skipped_unreadable;
+        std::printf("[%8.2f s] warning: frame skipped: image %dx%d, the camera is %dx%d\n",
+                    (t_img - first_t) * 1e-9, image.cols, image.rows, image_size.width,
+                    image_size.height);
+        continue;
+      }
       image_ms_total +=
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_img0)
               .count();
@@ -386,7 +435,15 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
         if (to_estimator) worker->Submit(image, t_img);
         for (mdevio::depth::DepthPrediction& p : worker->TakeReady(t_img)) {
           if (p.map.empty()) continue;  // counted by the worker
-          estimator.AddDepthMap(p.t_ns, p.map, p.kind, image_size);
+          try {
+            estimator.AddDepthMap(p.t_ns, p.map, p.kind, image_size);
+          } catch (const std::invalid_argument& e) {
+            // A malformed map (type, aspect ratio): the frame goes without one, and says so.
+            if (++maps_rejected <= 3)
+              std::printf("[%8.2f s] warning: depth map rejected: %s\n",
+                          (t_img - first_t) * 1e-9, e.what());
+            continue;
+          }
           latest_map = p.map;
         }
       }
@@ -450,7 +507,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                << out.ordinal_priors << " " << out.mdi_initialized << " " << out.alignment_s
                << " " << out.alignment_t << " " << out.window_frames_with_map << " "
                << out.alignment_correspondences << " " << out.alignment_inliers << " "
-               << out.depth_gated_out << "\n";
+               << out.depth_gated_out << " " << ResidentMb() << "\n";
       const double t_rel = (t_img - first_t) * 1e-9;
       if (!quiet && t_rel >= next_progress_s) {
         next_progress_s += progress_every_s;
@@ -470,8 +527,15 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
     if (frames_tracked != frames_done)
       std::printf("  freq %g: %d frames tracked, %d of them to the estimator\n",
                   cfg.freq_hz.value_or(0.0), frames_tracked, frames_done);
+    if (faults.any())
+      std::printf("  faults injected: %d frames dropped, %d IMU samples removed, %d black and %d "
+                  "blurred frames\n", fault_counts.frames_dropped, fault_counts.imu_samples_removed,
+                  fault_counts.black_frames, fault_counts.blurred_frames);
     if (skipped_before_imu > 0)
       std::printf("  %d frames before the first IMU sample skipped\n", skipped_before_imu);
+    if (skipped_unreadable > 0)
+      std::printf("  %d frames skipped: image unreadable or of the wrong size\n",
+                  skipped_unreadable);
     if (imu_ended) std::printf("  the IMU ends before the images: stopped there\n");
     if (init_t >= 0)
       std::printf("  initialized at %.2f s after the first frame\n", (init_t - first_t) * 1e-9);
@@ -485,6 +549,14 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
       std::printf("  scale jump at re-initialization: worst x%.3f over %zu\n", worst,
                   scale_jumps.size());
     }
+    const mdevio::backend::ImuInputStats& is = estimator.imu_input_stats();
+    if (is.non_finite + is.non_increasing + is.gaps + is.saturated > 0)
+      std::printf("  IMU input: %lld samples used; dropped %lld non-finite, %lld not after the "
+                  "previous; %lld gaps longer than max_imu_gap_s %.3g s (longest %.3f s); %lld "
+                  "saturated (imu_acc_range / imu_gyr_range)\n",
+                  static_cast<long long>(is.accepted), static_cast<long long>(is.non_finite),
+                  static_cast<long long>(is.non_increasing), static_cast<long long>(is.gaps),
+                  eo.max_imu_gap_s, is.longest_gap_s, static_cast<long long>(is.saturated));
     std::printf("  failed solves: %d; features dropped before a solve (at or behind a camera): "
                 "%d\n", estimator.num_failed_solves(), estimator.num_features_behind_camera());
     if (eo.estimate_td) std::printf("  time offset td: %.5f s\n", estimator.td_s());
@@ -507,8 +579,9 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
                   static_cast<long long>(ws.empty_maps), ws.compute_ms_mean, ws.compute_ms_p95,
                   100.0 * ws.UsableMapShare(frames_done));  // the frames the estimator saw
       std::printf("  depth maps in the estimator: %lld sampled into window frames, %lld too "
-                  "late (frame gone)\n", static_cast<long long>(ms.attached),
-                  static_cast<long long>(ms.too_late));
+                  "late (frame gone), %d rejected (malformed)\n",
+                  static_cast<long long>(ms.attached), static_cast<long long>(ms.too_late),
+                  maps_rejected);
       const double n = std::max<double>(1.0, static_cast<double>(backend_ms.size()));
       std::printf("  depth priors per tracked frame: r_D %.1f, r_O %.1f; MDI initialized %lld "
                   "features; alignment valid on %.0f%% of tracked frames (s %.4f, t %.4f at "

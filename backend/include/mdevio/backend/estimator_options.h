@@ -108,6 +108,16 @@ struct EstimatorOptions {
   double bridge_velocity_sigma_mps = 0.05;
   double bridge_velocity_sigma_growth = 0.1;  // m/s per s of dead reckoning
 
+  // IMU input checks (SlidingWindowEstimator::ProcessImu; docs/reliability.md). A sample with a
+  // non-finite value or a stamp not after the previous one is dropped and counted
+  // (ImuInputStats), never used. A longer interval than max_imu_gap_s between samples is
+  // counted as a gap (preintegration bridges it by interpolation, which is rough over long
+  // gaps). Readings at or beyond a configured range (0: unknown) are counted as saturated and
+  // used as measured.
+  double max_imu_gap_s = 0.05;
+  double acc_range_mps2 = 0.0;
+  double gyr_range_radps = 0.0;
+
   // Monocular depth priors (MDI, r_D, r_O): all off = the baseline. Depth maps reach the
   // estimator through SlidingWindowEstimator::AddDepthMap.
   depth::DepthPriorOptions depth;

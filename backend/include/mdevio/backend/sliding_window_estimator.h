@@ -110,6 +110,16 @@ struct EstimatorFrameOutput {
   int window_frames_with_map = 0;
 };
 
+// Totals over a run of the IMU samples ProcessImu saw (EstimatorOptions, "IMU input checks").
+struct ImuInputStats {
+  int64_t accepted = 0;
+  int64_t non_finite = 0;      // dropped: a NaN or Inf reading
+  int64_t non_increasing = 0;  // dropped: stamp at or before the previous accepted one
+  int64_t gaps = 0;            // intervals longer than max_imu_gap_s
+  double longest_gap_s = 0.0;
+  int64_t saturated = 0;       // at or beyond acc_range_mps2 / gyr_range_radps (used)
+};
+
 // Totals over a run of how depth maps reached the estimator.
 struct DepthMapStats {
   int64_t attached = 0;   // sampled into a window frame
@@ -126,8 +136,11 @@ class SlidingWindowEstimator {
   SlidingWindowEstimator(const SlidingWindowEstimator&) = delete;
   SlidingWindowEstimator& operator=(const SlidingWindowEstimator&) = delete;
 
-  // IMU samples in time order (IMU clock); they must cover each frame's time.
-  void ProcessImu(const ImuSample& sample);
+  // IMU samples in time order (IMU clock); they must cover each frame's time. Returns false
+  // (and counts it in imu_input_stats()) for a sample that is dropped: non-finite, or not after
+  // the previous accepted sample.
+  bool ProcessImu(const ImuSample& sample);
+  const ImuInputStats& imu_input_stats() const { return imu_stats_; }
   // Throws std::runtime_error if IMU samples do not cover the frame time.
   EstimatorFrameOutput ProcessFrame(const FeatureFrame& frame);
 
@@ -225,6 +238,7 @@ class SlidingWindowEstimator {
   InitializeFn initialize_;
   FeatureManager features_;
   std::deque<ImuSample> imu_;
+  ImuInputStats imu_stats_;
   std::deque<std::unique_ptr<Frame>> window_;
   std::unordered_map<int64_t, Frame*> frames_by_id_;
   int64_t next_frame_id_ = 0;

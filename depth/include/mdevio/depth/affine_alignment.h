@@ -5,8 +5,9 @@
 // window; RANSAC on 2-point samples keeps only s > 0 hypotheses and scores by relative inlier
 // count; the inliers get a closed-form least-squares fit (unweighted: a triangulated inverse
 // depth has about the same absolute error at any depth); the fit updates the state by an EMA
-// (eq. 5). A fit is
-// refused, with the reason, when there are too few correspondences or inliers, or s <= 0.
+// (eq. 5). A fit is refused, with the reason, when there are too few correspondences or inliers,
+// s <= 0, or the network's values do not order the features as the geometry does (a map
+// unrelated to the scene still fits s ~ 0, t ~ mean; the rank-correlation test catches it).
 //
 // Thread safety: none (one owner; RANSAC's sampler is a member, so runs repeat).
 #pragma once
@@ -30,6 +31,7 @@ struct AffineFit {
   double s = 0.0, t = 0.0;
   int num_correspondences = 0;
   int num_inliers = 0;
+  double rank_correlation = 0.0;  // Spearman's rho of (d, lambda) over the correspondences
   std::string refused;  // why not ok
 };
 
@@ -41,6 +43,9 @@ AffineFit FitAffine(const std::vector<DepthCorrespondence>& c, const AffineAlign
 // The least-squares step alone on the given correspondences; ok false
 // when degenerate (fewer than 2 distinct d) or s <= 0.
 AffineFit FitAffineLeastSquares(const std::vector<DepthCorrespondence>& c);
+
+// Spearman's rank correlation of d and lambda (ties share their mean rank); 0 below 3 points.
+double RankCorrelation(const std::vector<DepthCorrespondence>& c);
 
 class AffineAlignment {
  public:

@@ -25,6 +25,10 @@ struct AffineAlignmentOptions {
   // so the test means the same in a room and on a street.
   double inlier_ratio = 0.15;
   double min_inlier_fraction = 0.5;  // of the correspondences; fewer: refuse the fit
+  // Refuse unless sqrt(n - 1) rho >= this, rho the rank correlation of network values and
+  // inverse depths: 2 rejects about 98 % of maps unrelated to the scene (one-sided p 0.023) and
+  // 0-5 % of the simulated networks' fits on textured sequences (docs/reliability.md).
+  double min_rank_correlation_z = 2.0;
   double alpha = 0.2;                // EMA smoothing of (s, t), eq. 5: s_k = (1-alpha) s_k-1 + alpha s
   uint64_t seed = 7;                 // RANSAC's sampler (runs repeat bit for bit)
 
