@@ -75,6 +75,8 @@ void EstimatorOptions::Validate() const {
           "EstimatorOptions.max_outlier_fraction", max_outlier_fraction, "must be in (0, 1]");
   Require(std::isfinite(max_imu_gap_s) && max_imu_gap_s > 0.0, "EstimatorOptions.max_imu_gap_s",
           max_imu_gap_s, "must be finite and > 0");
+  Require(std::isfinite(imu_gap_weight) && imu_gap_weight > 0.0 && imu_gap_weight <= 1.0,
+          "EstimatorOptions.imu_gap_weight", imu_gap_weight, "must be in (0, 1]");
   Require(std::isfinite(acc_range_mps2) && acc_range_mps2 >= 0.0,
           "EstimatorOptions.acc_range_mps2", acc_range_mps2, "must be finite and >= 0 (0: unknown)");
   Require(std::isfinite(gyr_range_radps) && gyr_range_radps >= 0.0,

@@ -51,6 +51,36 @@ void SetPose(const Eigen::Isometry3d& T, double* p) {
 
 }  // namespace
 
+namespace {
+
+// The IMU factor of a frame interval with an IMU gap: the motion rows (whitened p, theta, v)
+// scaled by sqrt(w), the bias random-walk rows kept. The whitening U is upper triangular in the
+// order (p, theta, v, ba, bg), so its bias rows involve the biases alone: the biases stay
+// continuous across the gap while the interpolated motion barely counts.
+class ImuGapFactor : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
+ public:
+  ImuGapFactor(std::shared_ptr<const ImuPreintegration> pre, double weight)
+      : inner_(std::move(pre)), scale_(std::sqrt(weight)) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (!inner_.Evaluate(parameters, residuals, jacobians)) return false;
+    constexpr int kMotionRows = 9;
+    constexpr int kSizes[4] = {7, 9, 7, 9};
+    for (int i = 0; i < kMotionRows; ++i) residuals[i] *= scale_;
+    if (jacobians)
+      for (int b = 0; b < 4; ++b)
+        if (jacobians[b])
+          for (int i = 0; i < kMotionRows * kSizes[b]; ++i) jacobians[b][i] *= scale_;
+    return true;
+  }
+
+ private:
+  ImuFactor inner_;
+  double scale_;
+};
+
+}  // namespace
+
 struct SlidingWindowEstimator::Frame {
   int64_t id = 0;
   int64_t t_ns = 0;        // IMU clock
@@ -498,7 +528,7 @@ void SlidingWindowEstimator::AddFrameToProblem(Frame* frame, Frame* previous) {
   problem_->AddParameterBlock(frame->speed_bias, 9);
   frame->in_problem = true;
   if (previous && previous->in_problem && frame->imu)
-    problem_->AddResidualBlock(new ImuFactor(frame->imu), nullptr, previous->pose,
+    problem_->AddResidualBlock(NewImuFactor(*frame), nullptr, previous->pose,
                                previous->speed_bias, frame->pose, frame->speed_bias);
 }
 
@@ -650,9 +680,25 @@ int SlidingWindowEstimator::RemoveOutliers(int* in_problem) {
   return static_cast<int>(bad.size());
 }
 
+ceres::CostFunction* SlidingWindowEstimator::NewImuFactor(const Frame& f) const {
+  if (HasImuGap(f)) return new ImuGapFactor(f.imu, options_.imu_gap_weight);
+  return new ImuFactor(f.imu);
+}
+
+bool SlidingWindowEstimator::HasImuGap(const Frame& f) const {
+  // Interpolation across a gap misses the motion in it by far more than the preintegrated
+  // covariance says (noise densities model sensor noise, not missing samples).
+  for (size_t k = 1; k < f.imu_samples.size(); ++k)
+    if ((f.imu_samples[k].t_ns - f.imu_samples[k - 1].t_ns) * 1e-9 > options_.max_imu_gap_s)
+      return true;
+  return false;
+}
+
 std::string SlidingWindowEstimator::DetectFailure(const ImuState& predicted, int tracked) const {
   std::ostringstream os;
   const ImuState s = StateOf(*NewestFrame());
+  // Across an IMU gap the prediction is no reference for the jump checks.
+  const bool gap = HasImuGap(*NewestFrame());
   if (!s.p_w_b.allFinite() || !s.q_w_b.coeffs().allFinite() || !s.v_w.allFinite() ||
       !s.ba.allFinite() || !s.bg.allFinite())
     os << "the newest state is not finite";
@@ -660,14 +706,14 @@ std::string SlidingWindowEstimator::DetectFailure(const ImuState& predicted, int
     os << "accelerometer bias " << s.ba.norm() << " m/s^2 > max_accel_bias";
   else if (s.bg.norm() > options_.max_gyro_bias)
     os << "gyroscope bias " << s.bg.norm() << " rad/s > max_gyro_bias";
-  else if ((s.p_w_b - predicted.p_w_b).norm() > options_.max_position_jump_m)
+  else if (!gap && (s.p_w_b - predicted.p_w_b).norm() > options_.max_position_jump_m)
     os << "position jumped " << (s.p_w_b - predicted.p_w_b).norm()
        << " m from the IMU prediction (> max_position_jump_m)";
-  else if ((s.v_w - predicted.v_w).norm() > options_.max_velocity_jump_mps)
+  else if (!gap && (s.v_w - predicted.v_w).norm() > options_.max_velocity_jump_mps)
     os << "velocity jumped " << (s.v_w - predicted.v_w).norm()
        << " m/s from the IMU prediction (> max_velocity_jump_mps)";
-  else if (predicted.q_w_b.angularDistance(s.q_w_b) * 180.0 / M_PI >
-           options_.max_rotation_jump_deg)
+  else if (!gap && predicted.q_w_b.angularDistance(s.q_w_b) * 180.0 / M_PI >
+                       options_.max_rotation_jump_deg)
     os << "rotation jumped " << predicted.q_w_b.angularDistance(s.q_w_b) * 180.0 / M_PI
        << " deg from the IMU prediction (> max_rotation_jump_deg)";
   else if (tracked < options_.min_tracked_features)  // opt-in, off by default
@@ -789,7 +835,7 @@ void SlidingWindowEstimator::DropSecondNewest() {
   newest->imu = std::make_shared<ImuPreintegration>(IntegrateImuInterval(
       newest->imu_samples, prev->t_ns, newest->t_ns, options_.imu, s_prev.ba, s_prev.bg));
   if (initialized_ && problem_)
-    problem_->AddResidualBlock(new ImuFactor(newest->imu), nullptr, prev->pose, prev->speed_bias,
+    problem_->AddResidualBlock(NewImuFactor(*newest), nullptr, prev->pose, prev->speed_bias,
                                newest->pose, newest->speed_bias);
   frames_by_id_.erase(second->id);
   window_.erase(window_.end() - 2);

@@ -1,3 +1,58 @@
 # Reliability (docs/reliability.md): the bad-input catalogue's remaining cases and the fault
 # injection runs of mdevio_vio on simulated sequences.
 mdevio_add_test(test_bad_input_catalogue mdevio::vio_app)
+
+# Bad frames inside a dataset folder: skipped, named and counted (docs/reliability.md, case 17).
+add_test(NAME reliability_bad_frames
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_bad_frames.sh
+                 $<TARGET_FILE:mdevio_simulate> $<TARGET_FILE:mdevio_vio>
+                 ${PROJECT_SOURCE_DIR}/config/sim_default.yaml ${CMAKE_CURRENT_BINARY_DIR}/bad_frames)
+set_tests_properties(reliability_bad_frames PROPERTIES LABELS e2e TIMEOUT 600)
+
+# Fault injection (docs/reliability.md, "Fault injection"): 20 s of the textured room, seed 1,
+# each fault at 8 s; the run must finish, say what happened, and stay below the ATE bound.
+# Measured without faults 5.3 mm (baseline and DR+MDI); with each fault the value in the
+# comment, bound about 2-3x that.
+function(mdevio_fault_test_on preset name max_ate expect)
+  add_test(NAME reliability_fault_${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_fault.sh $<TARGET_FILE:mdevio_vio>
+                   $<TARGET_FILE:mdevio_eval> ${PROJECT_SOURCE_DIR}/config/sim_default.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/fault_${name} ${preset} 1 20 ${max_ate}
+                   "${expect}" ${ARGN})
+  set_tests_properties(reliability_fault_${name} PROPERTIES LABELS e2e TIMEOUT 600)
+endfunction()
+function(mdevio_fault_test name max_ate expect)
+  mdevio_fault_test_on(rich_handheld ${name} ${max_ate} "${expect}" ${ARGN})
+endfunction()
+# The low-texture corridor diverged after a 0.5 s IMU gap (ATE 3.56 m, scale 0.29, no failure
+# detected) until IMU factors across a gap were down-weighted (ImuGapFactor): 20.1 mm, against
+# 24.2 mm without the gap.
+mdevio_fault_test_on(lowtex_corridor imu_gap_lowtex 0.05
+                     "IMU input: .* 1 gaps longer than max_imu_gap_s" --fault imu_gap=8:0.5)
+mdevio_fault_test(drop_frames 0.03 "faults injected: [1-9][0-9]* frames dropped"
+                  --fault drop_frames=0.1)                                        # 11.4 mm
+mdevio_fault_test(imu_gap 0.015 "IMU input: .* 1 gaps longer than max_imu_gap_s"
+                  --fault imu_gap=8:0.5)             # 5.9 mm (40.4 without ImuGapFactor)
+mdevio_fault_test(acc_bias_step 0.06 "fault: accelerometer bias step"
+                  --fault acc_bias_step=8:0.2)                                    # 24.6 mm
+mdevio_fault_test(black_frame 0.02 "1 black and 0 blurred frames"
+                  --fault black_frame=8)                                          # 7.1 mm
+mdevio_fault_test(blur 0.025 "0 black and [1-9][0-9]* blurred frames"
+                  --fault blur=8:1)                                               # 8.7 mm
+mdevio_fault_test(depth_nan 0.015 "alignment valid on 0% of tracked frames"
+                  --variant dr_mdi --fault depth_nan)                             # 5.3 mm
+# Noise maps: the rank test refuses ~96 % of their fits, so few features get an MDI depth (95,
+# against 1845 from the stable network; 1172 before the test); 5.3 mm.
+mdevio_fault_test(depth_garbage 0.015 "MDI initialized [0-9]{1,3} features"
+                  --variant dr_mdi --fault depth_garbage)
+mdevio_fault_test(depth_throw 0.015 "frames with a usable map 0%"
+                  --variant dr_mdi --fault depth_throw)                           # 5.3 mm
+mdevio_fault_test(depth_slow 0.015 "[1-9][0-9]* dropped \\(queue\\)"
+                  --variant dr_mdi --fault depth_slow=10)                         # 5.3 mm
+
+# Endurance in short: 120 s of long_ground_10hz, resident memory flat over the second half
+# (measured +0.0 MB; the 20-minute run and its plot: docs/reliability.md).
+add_test(NAME reliability_endurance_short
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/endurance_short.sh $<TARGET_FILE:mdevio_vio>
+                 ${CMAKE_CURRENT_BINARY_DIR}/endurance 120 5)
+set_tests_properties(reliability_endurance_short PROPERTIES LABELS e2e TIMEOUT 900)

@@ -111,10 +111,14 @@ struct EstimatorOptions {
   // IMU input checks (SlidingWindowEstimator::ProcessImu; docs/reliability.md). A sample with a
   // non-finite value or a stamp not after the previous one is dropped and counted
   // (ImuInputStats), never used. A longer interval than max_imu_gap_s between samples is
-  // counted as a gap (preintegration bridges it by interpolation, which is rough over long
-  // gaps). Readings at or beyond a configured range (0: unknown) are counted as saturated and
-  // used as measured.
+  // counted as a gap; preintegration interpolates across it, which misses the motion in the gap
+  // by far more than the noise densities say, so the IMU factor of a frame interval with a gap
+  // has its motion part down-weighted by imu_gap_weight (a factor on the squared whitened
+  // position, rotation and velocity residual; the bias random walk keeps its weight): vision
+  // carries those frames, and the jump checks of failure detection skip them. Readings at or beyond a
+  // configured range (0: unknown) are counted as saturated and used as measured.
   double max_imu_gap_s = 0.05;
+  double imu_gap_weight = 1e-4;
   double acc_range_mps2 = 0.0;
   double gyr_range_radps = 0.0;
 

@@ -205,6 +205,10 @@ class SlidingWindowEstimator {
   // Returns the number removed; *in_problem: features in the problem before.
   int RemoveOutliers(int* in_problem);
   std::string DetectFailure(const ImuState& predicted, int tracked) const;
+  // The frame's IMU samples (from the previous frame) have a gap longer than max_imu_gap_s.
+  bool HasImuGap(const Frame& f) const;
+  // The IMU factor from the previous frame to f (ImuGapFactor across a gap).
+  ceres::CostFunction* NewImuFactor(const Frame& f) const;
   void Slide(bool second_newest_is_keyframe);
   void MarginalizeOldest();
   void DropSecondNewest();
