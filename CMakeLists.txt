@@ -25,6 +25,8 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
+# ROS 1 bag reader and node, optional (MDEVIO_WITH_ROS: AUTO, ON, OFF; docs/ros_node.md).
+include(MdevioRos)
 
 # factors/: header-only, Eigen + Ceres only.
 add_subdirectory(factors)

@@ -9,6 +9,15 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev libcli11-dev libhdf5-dev
   python3 python3-numpy python3-matplotlib python3-nlopt
 )
+# ROS 1 (optional; cmake/MdevioRos.cmake): the bag reader (mdevio_vio --bag), the node
+# (mdevio_node) and a master for its test. MDEVIO_WITH_ROS=OFF skips them.
+if [ "${MDEVIO_WITH_ROS:-AUTO}" != "OFF" ]; then
+  PACKAGES+=(
+    librosbag-storage-dev libsensor-msgs-dev libclass-loader-dev librcpputils-dev
+    librcutils-dev libament-index-cpp-dev
+    libroscpp-dev libnav-msgs-dev libtf2-msgs-dev python3-rosmaster
+  )
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

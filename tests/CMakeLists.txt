@@ -30,3 +30,6 @@ foreach(dir factors frontend depth backend_init backend evaluation datasets simu
             install)
   add_subdirectory(${dir})
 endforeach()
+if(MDEVIO_HAVE_ROSBAG)
+  add_subdirectory(ros)
+endif()

@@ -31,3 +31,18 @@ target_compile_definitions(mdevio_datasets PRIVATE ${HDF5_C_DEFINITIONS})
 target_compile_features(mdevio_datasets PUBLIC cxx_std_17)
 set_target_properties(mdevio_datasets PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mdevio_set_warnings(mdevio_datasets)
+
+# mdevio::rosbag — ROS 1 bags without a running ROS (rosbag_reader.h, rosbag_writer.h,
+# ros_image.h) and mdevio_euroc_to_bag; only when cmake/MdevioRos.cmake found the packages.
+if(MDEVIO_HAVE_ROSBAG)
+  add_library(mdevio_rosbag STATIC src/ros_image.cpp src/rosbag_reader.cpp src/rosbag_writer.cpp)
+  add_library(mdevio::rosbag ALIAS mdevio_rosbag)
+  target_link_libraries(mdevio_rosbag PUBLIC mdevio::datasets PRIVATE mdevio_ros_bag_deps
+                        opencv_imgproc)
+  set_target_properties(mdevio_rosbag PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  mdevio_set_warnings(mdevio_rosbag)
+  find_package(CLI11 CONFIG REQUIRED)
+  add_executable(mdevio_euroc_to_bag tools/mdevio_euroc_to_bag.cpp)
+  target_link_libraries(mdevio_euroc_to_bag PRIVATE mdevio::rosbag CLI11::CLI11)
+  mdevio_set_warnings(mdevio_euroc_to_bag)
+endif()

@@ -3,7 +3,7 @@
 # and the runner (examples/variants/ builds one program per variant on it).
 find_package(CLI11 CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
-add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp vio_runner.cpp)
+add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp vio_runner.cpp vio_stream.cpp)
 add_library(mdevio::vio_app ALIAS mdevio_vio_app)
 # examples/ for camera_from_calibration.h, shared with frontend_suite.
 target_include_directories(mdevio_vio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
@@ -11,6 +11,13 @@ target_link_libraries(mdevio_vio_app PUBLIC
   mdevio::backend mdevio::frontend mdevio::datasets mdevio::simulator mdevio::depth_providers
   PRIVATE yaml-cpp CLI11::CLI11)
 mdevio_set_warnings(mdevio_vio_app)
+# --bag: the ROS 1 bag reader when cmake/MdevioRos.cmake found it, else a clear error.
+if(MDEVIO_HAVE_ROSBAG)
+  target_sources(mdevio_vio_app PRIVATE vio_input_rosbag.cpp)
+  target_link_libraries(mdevio_vio_app PRIVATE mdevio::rosbag)
+else()
+  target_sources(mdevio_vio_app PRIVATE vio_input_no_rosbag.cpp)
+endif()
 add_executable(mdevio_vio mdevio_vio.cpp)
 target_link_libraries(mdevio_vio PRIVATE mdevio::vio_app)
 mdevio_set_warnings(mdevio_vio)

@@ -93,7 +93,7 @@ double NonNegative(const YAML::Node& n, const std::string& file, const std::stri
 // fisheye_mask_path). camera_name is a label.
 bool IsIgnoredVinsKey(const std::string& key) {
   static const char* const kIgnored[] = {
-      "imu_topic", "image_topic", "image0_topic", "image1_topic", "output_path",
+      "image1_topic", "output_path",
       "pose_graph_save_path", "loop_closure", "load_previous_pose_graph", "fast_relocalization",
       "save_image", "show_track", "visualize_imu_forward", "visualize_camera_size",
       "multiple_thread", "cam1_calib", "body_T_cam1", "rolling_shutter_tr", "fisheye_mask_path",
@@ -332,6 +332,11 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.tracker.backward_check = Flag(v, file, key);
     } else if (key == "freq") {
       c.freq_hz = NonNegative(v, file, key);
+    } else if (key == "image_topic" || key == "image0_topic" || key == "imu_topic") {
+      std::optional<std::string>& topic = key == "imu_topic" ? c.imu_topic : c.image_topic;
+      if (topic) ConfigError(file, key, "the topic is given twice (image_topic, image0_topic)");
+      topic = Text(v, file, key);
+      if (topic->empty()) ConfigError(file, key, "must not be empty");
     } else if (key == "acc_n") {  // VINS-Mono: per-sample standard deviations (vio_config.h)
       c.noise.acc_n = Positive(v, file, key);
     } else if (key == "gyr_n") {

@@ -110,6 +110,9 @@ struct VioConfig {
   std::optional<Eigen::Vector3d> p_i_c;      // extrinsicTranslation / body_T_cam0
   ImuNoiseConfig noise;
   std::optional<double> freq_hz;  // VINS-Mono freq; unset or 0: every frame to the estimator
+  // ROS 1 topics (mdevio_vio --bag, mdevio_node): image_topic (VINS-Fusion: image0_topic) and
+  // imu_topic.
+  std::optional<std::string> image_topic, imu_topic;
   // Keys of VINS-Mono / VINS-Fusion files that have no effect here (topics, output paths, loop
   // closure, visualization, ...), in file order; the program prints them on one warning line.
   std::vector<std::string> ignored_keys;

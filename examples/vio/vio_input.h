@@ -50,4 +50,15 @@ double MedianImuPeriod(const std::vector<ImuSample>& samples);
 VioInput InputFromSimulator(const std::string& preset, uint64_t seed, double duration_s,
                             const std::string& shared_data_dir);
 
+struct VioConfig;
+// A ROS 1 bag (mdevio::datasets::RosbagReader) on the configuration's image_topic and
+// imu_topic (EuRoC's /cam0/image_raw and /imu0 when the file gives none). A bag has no
+// calibration: the configuration must give the camera (image_width, image_height,
+// projection_parameters) and the extrinsic; the IMU frame is the body (T_i_b = I). Throws
+// std::runtime_error naming config_path when they are missing or the images are not
+// image_width x image_height, and DatasetError naming the bag and topic. In a build without
+// MDEVIO_WITH_ROS it throws, saying so (vio_input_no_rosbag.cpp).
+VioInput InputFromRosbag(const std::string& bag_path, const VioConfig& config,
+                         const std::string& config_path);
+
 }  // namespace mdevio::vio

@@ -6,6 +6,7 @@
 //   mdevio_vio --euroc /data/MH_01_easy --config config/euroc_mono.yaml --out traj.txt
 //   mdevio_vio --tartan /data/TartanGround/Env/Data_diff/P0000 --config my.yaml --out traj.txt
 //   mdevio_vio --m3ed /data/car_urban_day.h5 --config my.yaml --out traj.txt
+//   mdevio_vio --bag V1_01_easy.bag --config euroc_config.yaml --out traj.txt   (ROS 1 bag)
 //
 // Writes the body-frame trajectory (TUM: t_s x y z qx qy qz qw) for every frame after
 // initialization, a per-frame timing file, progress lines, and a final summary.
@@ -157,7 +158,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
   CLI::App app{program + ": monocular visual-inertial odometry with learned depth priors" +
                (fixed_variant ? std::string(" (variant ") + VariantName(*fixed_variant) + ")"
                               : std::string())};
-  std::string euroc, tartan, m3ed, m3ed_camchain, m3ed_imu_yaml, sim, config_path;
+  std::string euroc, tartan, m3ed, bag, m3ed_camchain, m3ed_imu_yaml, sim, config_path;
   std::string out_path = "traj.txt", timing_path, gt_path, shared_data = "../shared/data";
   uint64_t seed = 1;
   double duration_s = 0, sim_td_s = 0;
@@ -169,6 +170,8 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
   src->add_option("--tartan", tartan, "TartanAir v1 or TartanGround trajectory folder (with imu/)");
   src->add_option("--m3ed", m3ed, "M3ED sequence HDF5 file");
   src->add_option("--sim", sim, "simulator suite preset (e.g. rich_handheld)");
+  src->add_option("--bag", bag, "ROS 1 bag (the configuration's image_topic, imu_topic and "
+                                "calibration; docs/datasets.md)");
   src->require_option(1);
   app.add_option("--config", config_path, "YAML configuration (VINS-Mono keys)")->required();
   app.add_option("--out", out_path, "body trajectory, TUM format");
@@ -226,6 +229,8 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
         throw std::runtime_error("--sim-td must be finite and within +-0.5 s");
       const int64_t shift = static_cast<int64_t>(std::llround(sim_td_s * 1e9));
       for (int64_t& t : input.frame_t_ns) t -= shift;
+    } else if (!bag.empty()) {
+      input = mdevio::vio::InputFromRosbag(bag, cfg, config_path);
     } else if (!euroc.empty()) {
       input = mdevio::vio::InputFromSequence(mdevio::datasets::ReadEuroc(euroc));
     } else if (!tartan.empty()) {

@@ -240,11 +240,13 @@ TEST(VioConfig, VinsMonoEurocConfigLoadsUnchangedWithEveryValue) {
   EXPECT_EQ(c.init.gravity_magnitude, 9.81007);
   // Everything without an effect here, in file order.
   EXPECT_EQ(c.ignored_keys,
-            (std::vector<std::string>{"imu_topic", "image_topic", "output_path", "camera_name",
-                                      "show_track", "loop_closure", "load_previous_pose_graph",
+            (std::vector<std::string>{"output_path", "camera_name", "show_track", "loop_closure", "load_previous_pose_graph",
                                       "fast_relocalization", "pose_graph_save_path",
                                       "rolling_shutter_tr", "save_image", "visualize_imu_forward",
                                       "visualize_camera_size"}));
+  // The topics are read (mdevio_vio --bag, mdevio_node).
+  EXPECT_EQ(c.imu_topic, "/imu0");
+  EXPECT_EQ(c.image_topic, "/cam0/image_raw");
 }
 
 TEST(VioConfig, VinsFusionMonoConfigWithItsCameraFile) {
@@ -323,10 +325,11 @@ save_image: 1
   EXPECT_EQ(c.noise.acc_n, 0.1);
   EXPECT_EQ(c.noise.gyr_w, 0.0001);
   EXPECT_EQ(c.ignored_keys,
-            (std::vector<std::string>{"imu_topic", "image0_topic", "image1_topic", "output_path",
-                                      "cam1_calib", "multiple_thread", "show_track",
+            (std::vector<std::string>{"image1_topic", "output_path", "cam1_calib", "multiple_thread", "show_track",
                                       "load_previous_pose_graph", "pose_graph_save_path",
                                       "save_image"}));
+  EXPECT_TRUE(c.imu_topic.has_value());
+  EXPECT_TRUE(c.image_topic.has_value());  // image0_topic
 }
 
 TEST(VioConfig, KannalaBrandtProjectionParameters) {

@@ -1,0 +1,120 @@
+// VioStream (the node's VIO): frames wait for their IMU, so the outputs do not depend on how the
+// image and IMU streams interleave (which a ROS node does not control).
+#include "vio_stream.h"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "camera_from_calibration.h"
+#include "vio_config.h"
+#include "vio_input.h"
+
+namespace mdevio::vio {
+namespace {
+
+struct Fixture {
+  VioInput input;
+  std::vector<cv::Mat> images;
+  VioConfig config;
+};
+
+const Fixture& Data() {
+  static const Fixture f = [] {
+    Fixture f;
+    f.input = InputFromSimulator("rich_handheld", 1, 5.0, "");
+    for (size_t k = 0; k < f.input.frame_t_ns.size(); ++k) f.images.push_back(f.input.image(k));
+    f.config = LoadVioConfig(std::string(MDEVIO_SOURCE_DIR) + "/config/sim_default.yaml");
+    f.config.camera = CameraConfigFromCalibration(f.input.camera, "simulator");
+    f.config.R_i_c = f.input.camera.T_b_c.rotation();
+    f.config.p_i_c = f.input.camera.T_b_c.translation();
+    f.config.noise.acc_density = f.input.imu.acc_n;
+    f.config.noise.gyr_density = f.input.imu.gyr_n;
+    f.config.noise.acc_walk = f.input.imu.acc_w;
+    f.config.noise.gyr_walk = f.input.imu.gyr_w;
+    return f;
+  }();
+  return f;
+}
+
+// Feeds the streams with the IMU `imu_lead_ns` ahead of the images (negative: behind),
+// processing after every message; then the rest of the IMU and the end of the stream.
+std::vector<VioStreamOutput> Run(int64_t imu_lead_ns) {
+  const Fixture& d = Data();
+  VioStream s(d.config, "sim_default.yaml");
+  std::vector<VioStreamOutput> out;
+  auto take = [&out](std::vector<VioStreamOutput> o) { out.insert(out.end(), o.begin(), o.end()); };
+  size_t i = 0;
+  for (size_t k = 0; k < d.images.size(); ++k) {
+    const int64_t t = d.input.frame_t_ns[k];
+    while (i < d.input.imu_samples.size() && d.input.imu_samples[i].t_ns <= t + imu_lead_ns) {
+      EXPECT_TRUE(s.AddImu(d.input.imu_samples[i++]));
+      take(s.Process());
+    }
+    EXPECT_TRUE(s.AddImage(t, d.images[k]));
+    take(s.Process());
+  }
+  while (i < d.input.imu_samples.size()) s.AddImu(d.input.imu_samples[i++]);
+  take(s.Process(true));
+  EXPECT_EQ(s.waiting_frames(), 0u);
+  return out;
+}
+
+TEST(VioStream, TheInterleavingOfTheStreamsDoesNotChangeTheResult) {
+  const std::vector<VioStreamOutput> a = Run(1000000000LL);   // IMU 1 s ahead
+  const std::vector<VioStreamOutput> b = Run(-500000000LL);   // IMU 0.5 s behind
+  const std::vector<VioStreamOutput> c = Run(0);
+  ASSERT_EQ(a.size(), Data().images.size());  // every frame went to the estimator
+  int initialized = 0;
+  for (const auto* other : {&b, &c}) {
+    ASSERT_EQ(other->size(), a.size());
+    for (size_t k = 0; k < a.size(); ++k) {
+      ASSERT_EQ((*other)[k].t_ns, a[k].t_ns);
+      ASSERT_EQ((*other)[k].initialized, a[k].initialized) << k;
+      ASSERT_EQ((*other)[k].state.p_w_b, a[k].state.p_w_b) << k;  // bit for bit
+      ASSERT_EQ((*other)[k].state.q_w_b.coeffs(), a[k].state.q_w_b.coeffs()) << k;
+    }
+  }
+  for (const auto& o : a) initialized += o.initialized ? 1 : 0;
+  EXPECT_GT(initialized, static_cast<int>(a.size()) / 2);  // it did initialize and track
+}
+
+TEST(VioStream, AFrameWaitsForItsImuAndOutOfOrderMessagesAreDropped) {
+  const Fixture& d = Data();
+  VioStream s(d.config, "sim_default.yaml");
+  for (const ImuSample& m : d.input.imu_samples)
+    if (m.t_ns <= d.input.frame_t_ns[0]) s.AddImu(m);
+  ASSERT_TRUE(s.AddImage(d.input.frame_t_ns[0], d.images[0]));
+  EXPECT_FALSE(s.AddImage(d.input.frame_t_ns[0], d.images[0]));  // same stamp
+  EXPECT_FALSE(s.AddImu(d.input.imu_samples[0]));                 // back in time
+  EXPECT_TRUE(s.Process().empty());  // IMU not yet 2 max_abs_td past the frame
+  EXPECT_EQ(s.waiting_frames(), 1u);
+  for (const ImuSample& m : d.input.imu_samples)
+    if (m.t_ns > d.input.frame_t_ns[0]) s.AddImu(m);
+  EXPECT_EQ(s.Process().size(), 1u);
+  EXPECT_EQ(s.waiting_frames(), 0u);
+}
+
+TEST(VioStream, NeedsTheCalibrationInTheConfigurationAndNoDepthVariant) {
+  VioConfig c = Data().config;
+  c.camera.reset();
+  EXPECT_THROW(VioStream(c, "x.yaml"), std::runtime_error);
+  c = Data().config;
+  c.R_i_c.reset();
+  c.p_i_c.reset();
+  EXPECT_THROW(VioStream(c, "x.yaml"), std::runtime_error);
+  c = Data().config;
+  c.variant = Variant::kDrMdi;
+  ApplyVariant(&c);
+  try {
+    VioStream s(c, "x.yaml");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs depth maps"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mdevio::vio
