@@ -113,12 +113,14 @@ class Node {
     }
     cv_.notify_one();
     worker_.join();
-    ROS_INFO("%s: %d frames to the estimator, %d published, %d before the first IMU sample, %zu "
-             "waiting for IMU at shutdown, %d images and %d IMU messages dropped (stamp not "
-             "after the previous one), %d images undecodable",
-             name_.c_str(), stream_.frames_to_estimator(), published_,
-             stream_.frames_skipped_before_imu(), stream_.waiting_frames(), dropped_images_,
-             dropped_imu_, bad_images_);
+    // printf: rosconsole is shut down by now.
+    std::printf("%s: %d frames to the estimator, %d poses published, %d frames before the first "
+                "IMU sample, %zu waiting for IMU at shutdown; dropped (stamp not after the "
+                "previous one): %d images, %d IMU messages; %d images undecodable\n",
+                name_.c_str(), stream_.frames_to_estimator(), published_,
+                stream_.frames_skipped_before_imu(), stream_.waiting_frames(), dropped_images_,
+                dropped_imu_, bad_images_);
+    std::fflush(stdout);
   }
 
  private:

@@ -157,11 +157,16 @@ TEST(RosbagReader, CompressedPngIsLosslessAndJpegClose) {
   ExpectStreamsMatch(rj);
   for (size_t k = 0; k < d.t_ns.size(); k += 7) {
     EXPECT_EQ(MaxAbsDiff(rp.Image(k), d.gray[k]), 0) << k;
+    // jpeg: luminance close (PSNR), colour channels in the right order (a swap of R and B
+    // would be off by ~100 on average; 4:2:0 chroma subsampling of the texture costs ~6).
     const cv::Mat c = rj.Image(k, ImageColor::kColor);
     ASSERT_EQ(c.type(), CV_8UC3);
-    cv::Mat diff;
+    cv::Mat diff, gray;
     cv::absdiff(c, d.color[k], diff);
-    EXPECT_LT(cv::mean(diff)[0] + cv::mean(diff)[1] + cv::mean(diff)[2], 3 * 4.0) << k;
+    const cv::Scalar mean_diff = cv::mean(diff);
+    for (int ch = 0; ch < 3; ++ch) EXPECT_LT(mean_diff[ch], 12.0) << k << " channel " << ch;
+    cv::cvtColor(d.color[k], gray, cv::COLOR_BGR2GRAY);
+    EXPECT_GT(cv::PSNR(rj.Image(k), gray), 40.0) << k;  // measured 48 dB
   }
 }
 

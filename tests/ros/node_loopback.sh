@@ -1,23 +1,17 @@
 #!/usr/bin/env bash
-# mdevio_node against mdevio_vio on the same bag, over a ROS master on loopback: the simulator's
-# sequence as a bag (mdevio_euroc_to_bag), mdevio_vio --bag offline, then rosmaster on a free
-# port, mdevio_node, and mdevio_bag_replay playing the bag at RATE and recording the node's
-# odometry, path and tf. Fails unless every offline pose (except those in the last TAIL_S s of
-# the IMU, which the node keeps waiting for) was published, at the same stamps, within
-# MAX_DIFF_M of the offline position; the path and tf agree with the odometry.
-#   node_loopback.sh MDEVIO_VIO MDEVIO_SIMULATE MDEVIO_EUROC_TO_BAG MDEVIO_NODE MDEVIO_BAG_REPLAY
-#                    CONFIG WORK_DIR PRESET SEED DURATION_S RATE MAX_DIFF_M
+# mdevio_node against mdevio_vio on the same bag, over a ROS master on loopback: mdevio_vio --bag
+# offline on make_bag_fixture.sh's mono8 bag, then rosmaster on a free port, mdevio_node, and
+# mdevio_bag_replay playing the bag at RATE and recording the node's odometry, path and tf.
+# Fails unless every offline pose (except those in the last 0.25 s of the IMU, which the node
+# keeps waiting for) was published, at the same stamps, within MAX_DIFF_M of the offline
+# position, and the path and tf agree with the odometry.
+#   node_loopback.sh MDEVIO_VIO MDEVIO_NODE MDEVIO_BAG_REPLAY FIXTURE_DIR WORK_DIR RATE MAX_DIFF_M
 set -euo pipefail
-[[ $# -eq 12 ]] || { sed -n '2,10p' "$0" >&2; exit 2; }
-vio="$1" simulate="$2" to_bag="$3" node="$4" replay="$5" config="$6" work="$7" preset="$8"
-seed="$9" duration="${10}" rate="${11}" max_diff="${12}"
+[[ $# -eq 7 ]] || { sed -n '2,8p' "$0" >&2; exit 2; }
+vio="$1" node="$2" replay="$3" fixture="$4" work="$5" rate="$6" max_diff="$7"
 rm -rf "$work" && mkdir -p "$work"
-"$simulate" --sequence "$preset" --seed "$seed" --duration "$duration" --out "$work/folder" \
-  --no-networks --no-depth >"$work/simulate.log" 2>&1
-"$to_bag" --euroc "$work/folder" --bag "$work/seq.bag" --config-in "$config" \
-  --config-out "$work/bag.yaml" >"$work/to_bag.log"
-"$vio" --bag "$work/seq.bag" --config "$work/bag.yaml" --quiet --out "$work/traj_offline.txt" \
-  >"$work/vio.log"
+bag="$fixture/mono8.bag" config="$fixture/mono8.yaml"
+"$vio" --bag "$bag" --config "$config" --quiet --out "$work/traj_offline.txt" >"$work/vio.log"
 
 # A private master on a free loopback port; logs under the work folder.
 port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
@@ -44,23 +38,23 @@ for _ in range(200):
         time.sleep(0.1)
 sys.exit("rosmaster did not start")
 PY
-"$node" _config_file:="$work/bag.yaml" >"$work/node.log" 2>&1 &
+"$node" _config_file:="$config" >"$work/node.log" 2>&1 &
 node_pid=$!
 pids=("$node_pid" "${pids[@]}")
-"$replay" --bag "$work/seq.bag" --rate "$rate" --out "$work/traj_node.txt" \
+"$replay" --bag "$bag" --rate "$rate" --out "$work/traj_node.txt" \
   --summary "$work/summary.txt" --idle 5 | tee "$work/replay.log"
 kill -INT "$node_pid"
 wait "$node_pid" || { echo "mdevio_node exited with an error" >&2; cat "$work/node.log" >&2; exit 1; }
 pids=("${pids[@]:1}")
-python3 - "$work" "$max_diff" <<'PY'
+python3 - "$work" "$max_diff" "$fixture" <<'PY'
 import sys
-work, max_diff = sys.argv[1], float(sys.argv[2])
+work, max_diff, fixture = sys.argv[1], float(sys.argv[2]), sys.argv[3]
 def load(f):
     return {round(float(r[0]) * 1e9): [float(x) for x in r[1:]]
             for r in (l.split() for l in open(f)) if r}
 off, live = load(f"{work}/traj_offline.txt"), load(f"{work}/traj_node.txt")
 summary = dict(l.split() for l in open(f"{work}/summary.txt"))
-imu_end = max(round(float(l.split(",")[0])) for l in open(f"{work}/folder/mav0/imu0/data.csv")
+imu_end = max(round(float(l.split(",")[0])) for l in open(f"{fixture}/folder/mav0/imu0/data.csv")
               if l[0].isdigit())
 tail_ns = 0.25e9  # the node waits for IMU up to frame + 2 max_abs_td (0.2 s) before a frame
 expected = [t for t in off if t <= imu_end - tail_ns]

@@ -1,28 +1,20 @@
 #!/usr/bin/env bash
-# mdevio_vio --bag against the same sequence from a folder: the simulator writes a EuRoC folder,
-# mdevio_euroc_to_bag turns it into a ROS 1 bag (images as FORMAT) and a configuration with the
-# folder's calibration; mdevio_vio runs on both, mdevio_eval scores both against the ground
-# truth. Fails unless the bag's Sim(3) ATE RMSE is below MAX_ATE_M and within MAX_ATE_DIFF_M of
-# the folder's, and both trajectories have the same number of poses (MAX_ATE_DIFF_M 0 also
-# requires the same poses, to the digits written).
-#   vio_bag_e2e.sh MDEVIO_VIO MDEVIO_EVAL MDEVIO_SIMULATE MDEVIO_EUROC_TO_BAG CONFIG WORK_DIR
-#                  PRESET SEED DURATION_S FORMAT MAX_ATE_M MAX_ATE_DIFF_M
+# mdevio_vio --bag against the same sequence from a folder (make_bag_fixture.sh wrote both, and
+# the folder's run); mdevio_eval scores both against the ground truth. Fails unless the bag's
+# Sim(3) ATE RMSE is below MAX_ATE_M and within MAX_ATE_DIFF_M of the folder's, and both
+# trajectories have the same number of poses; MAX_ATE_DIFF_M 0 requires identical trajectory
+# files.
+#   vio_bag_e2e.sh MDEVIO_VIO MDEVIO_EVAL FIXTURE_DIR BAG_NAME WORK_DIR MAX_ATE_M MAX_ATE_DIFF_M
 set -euo pipefail
-[[ $# -eq 12 ]] || { sed -n '2,10p' "$0" >&2; exit 2; }
-vio="$1" eval="$2" simulate="$3" to_bag="$4" config="$5" work="$6" preset="$7" seed="$8"
-duration="$9" format="${10}" max_ate="${11}" max_diff="${12}"
+[[ $# -eq 7 ]] || { sed -n '2,8p' "$0" >&2; exit 2; }
+vio="$1" eval="$2" fixture="$3" name="$4" work="$5" max_ate="$6" max_diff="$7"
 rm -rf "$work" && mkdir -p "$work"
-"$simulate" --sequence "$preset" --seed "$seed" --duration "$duration" --out "$work/folder" \
-  --no-networks --no-depth >"$work/simulate.log" 2>&1
-"$to_bag" --euroc "$work/folder" --bag "$work/seq.bag" --format "$format" \
-  --config-in "$config" --config-out "$work/bag.yaml" | tee "$work/to_bag.log"
-"$vio" --euroc "$work/folder" --config "$config" --quiet --out "$work/traj_folder.txt" \
-  --gt-out "$work/gt.txt" >"$work/vio_folder.log"
-"$vio" --bag "$work/seq.bag" --config "$work/bag.yaml" --quiet --out "$work/traj_bag.txt" \
-  | tee "$work/vio_bag.log"
+"$vio" --bag "$fixture/$name.bag" --config "$fixture/$name.yaml" --quiet \
+  --out "$work/traj_bag.txt" | tee "$work/vio_bag.log"
+cp "$fixture/traj_folder.txt" "$work/traj_folder.txt"
 for s in folder bag; do
-  "$eval" --gt "$work/gt.txt" --est "$work/traj_$s.txt" --align sim3 --json "$work/eval_$s.json" \
-    >"$work/eval_$s.log"
+  "$eval" --gt "$fixture/gt.txt" --est "$work/traj_$s.txt" --align sim3 \
+    --json "$work/eval_$s.json" >"$work/eval_$s.log"
 done
 python3 - "$work" "$max_ate" "$max_diff" <<'PY'
 import json, sys

@@ -41,7 +41,7 @@ const Fixture& Data() {
 
 // Feeds the streams with the IMU `imu_lead_ns` ahead of the images (negative: behind),
 // processing after every message; then the rest of the IMU and the end of the stream.
-std::vector<VioStreamOutput> Run(int64_t imu_lead_ns) {
+std::vector<VioStreamOutput> RunStream(int64_t imu_lead_ns) {
   const Fixture& d = Data();
   VioStream s(d.config, "sim_default.yaml");
   std::vector<VioStreamOutput> out;
@@ -63,9 +63,9 @@ std::vector<VioStreamOutput> Run(int64_t imu_lead_ns) {
 }
 
 TEST(VioStream, TheInterleavingOfTheStreamsDoesNotChangeTheResult) {
-  const std::vector<VioStreamOutput> a = Run(1000000000LL);   // IMU 1 s ahead
-  const std::vector<VioStreamOutput> b = Run(-500000000LL);   // IMU 0.5 s behind
-  const std::vector<VioStreamOutput> c = Run(0);
+  const std::vector<VioStreamOutput> a = RunStream(1000000000LL);   // IMU 1 s ahead
+  const std::vector<VioStreamOutput> b = RunStream(-500000000LL);   // IMU 0.5 s behind
+  const std::vector<VioStreamOutput> c = RunStream(0);
   ASSERT_EQ(a.size(), Data().images.size());  // every frame went to the estimator
   int initialized = 0;
   for (const auto* other : {&b, &c}) {
