@@ -16,13 +16,24 @@ add_test(NAME vio_bag_vs_folder_mono8
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_bag_e2e.sh ${_vio}
                  $<TARGET_FILE:mdevio_eval> ${_fixture} mono8
                  ${CMAKE_CURRENT_BINARY_DIR}/bag_mono8 0.02 0)
-# ... on the jpeg bag (CompressedImage, quality 95): other pixels, so a close ATE only.
+# ... on the jpeg bag (CompressedImage on /cam0/image_raw/compressed, quality 95): other
+# pixels, so only the ATE bound and a close ATE (measured 9.5 mm against the folder's 5.1 mm).
 add_test(NAME vio_bag_vs_folder_jpeg
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_bag_e2e.sh ${_vio}
                  $<TARGET_FILE:mdevio_eval> ${_fixture} jpeg
-                 ${CMAKE_CURRENT_BINARY_DIR}/bag_jpeg 0.02 0.005)
+                 ${CMAKE_CURRENT_BINARY_DIR}/bag_jpeg 0.02 0.01)
 set_tests_properties(vio_bag_vs_folder_mono8 vio_bag_vs_folder_jpeg PROPERTIES
                      FIXTURES_REQUIRED ros_bag_data LABELS e2e TIMEOUT 600)
+
+# Real EuRoC images and IMU (../shared/data/euroc_micro) through a bag, with VINS-Mono's EuRoC
+# values (config/euroc_mono.yaml): the same frames and features as from the folder.
+add_test(NAME vio_bag_vs_folder_euroc_micro
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_bag_euroc_micro.sh ${_vio}
+                 $<TARGET_FILE:mdevio_euroc_to_bag> ${PROJECT_SOURCE_DIR}/config/euroc_mono.yaml
+                 ${PROJECT_SOURCE_DIR}/../shared/data/euroc_micro
+                 ${CMAKE_CURRENT_BINARY_DIR}/euroc_micro)
+set_tests_properties(vio_bag_vs_folder_euroc_micro PROPERTIES LABELS data TIMEOUT 300
+                     SKIP_RETURN_CODE 77)
 
 if(MDEVIO_HAVE_ROS_NODE)
   add_executable(mdevio_bag_replay mdevio_bag_replay.cpp)
