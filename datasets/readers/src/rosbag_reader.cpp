@@ -1,12 +1,9 @@
 #include "mdevio/datasets/rosbag_reader.h"
 
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <map>
 #include <mutex>
-#include <numeric>
-#include <optional>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
