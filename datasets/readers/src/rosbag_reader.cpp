@@ -1,6 +1,7 @@
 #include "mdevio/datasets/rosbag_reader.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <mutex>
