@@ -93,16 +93,19 @@ class Node {
     pub_camera_ = pnh.advertise<nav_msgs::Odometry>("camera_pose", 1000);
     pub_tf_ = nh.advertise<tf2_msgs::TFMessage>("/tf", 1000);
     // Large queues: the callbacks only append, the worker thread does the work.
-    sub_imu_ = nh.subscribe(imu_topic_, 20000, &Node::OnImu, this, ros::TransportHints().tcpNoDelay());
+    sub_imu_ =
+        nh.subscribe(imu_topic_, 20000, &Node::OnImu, this, ros::TransportHints().tcpNoDelay());
     if (compressed)
       sub_image_ = nh.subscribe(image_topic_, 2000, &Node::OnCompressed, this);
     else
       sub_image_ = nh.subscribe(image_topic_, 2000, &Node::OnImage, this);
     path_.header.frame_id = "world";
-    ROS_INFO("%s: images on %s (%s), IMU on %s; publishing %s/odometry, %s/path, "
-             "%s/camera_pose, /tf", name_.c_str(), image_topic_.c_str(),
-             compressed ? "sensor_msgs/CompressedImage" : "sensor_msgs/Image",
-             imu_topic_.c_str(), name_.c_str(), name_.c_str(), name_.c_str());
+    ROS_INFO(
+        "%s: images on %s (%s), IMU on %s; publishing %s/odometry, %s/path, "
+        "%s/camera_pose, /tf",
+        name_.c_str(), image_topic_.c_str(),
+        compressed ? "sensor_msgs/CompressedImage" : "sensor_msgs/Image", imu_topic_.c_str(),
+        name_.c_str(), name_.c_str(), name_.c_str());
     worker_ = std::thread(&Node::Work, this);
   }
 
@@ -114,12 +117,13 @@ class Node {
     cv_.notify_one();
     worker_.join();
     // printf: rosconsole is shut down by now.
-    std::printf("%s: %d frames to the estimator, %d poses published, %d frames before the first "
-                "IMU sample, %zu waiting for IMU at shutdown; dropped (stamp not after the "
-                "previous one): %d images, %d IMU messages; %d images undecodable\n",
-                name_.c_str(), stream_.frames_to_estimator(), published_,
-                stream_.frames_skipped_before_imu(), stream_.waiting_frames(), dropped_images_,
-                dropped_imu_, bad_images_);
+    std::printf(
+        "%s: %d frames to the estimator, %d poses published, %d frames before the first "
+        "IMU sample, %zu waiting for IMU at shutdown; dropped (stamp not after the "
+        "previous one): %d images, %d IMU messages; %d images undecodable\n",
+        name_.c_str(), stream_.frames_to_estimator(), published_,
+        stream_.frames_skipped_before_imu(), stream_.waiting_frames(), dropped_images_,
+        dropped_imu_, bad_images_);
     std::fflush(stdout);
   }
 
@@ -177,13 +181,13 @@ class Node {
     try {
       if (p.image) {
         const auto& m = *p.image;
-        const mdevio::datasets::RosRawImage raw{m.encoding, m.width, m.height, m.step,
+        const mdevio::datasets::RosRawImage raw{m.encoding,     m.width,       m.height,     m.step,
                                                 m.is_bigendian, m.data.data(), m.data.size()};
         gray = mdevio::datasets::DecodeRosImage(raw, mdevio::datasets::ImageColor::kGray, ref);
       } else {
         const auto& m = *p.compressed;
-        gray = mdevio::datasets::DecodeRosCompressedImage(
-            m.format, m.data.data(), m.data.size(), mdevio::datasets::ImageColor::kGray, ref);
+        gray = mdevio::datasets::DecodeRosCompressedImage(m.format, m.data.data(), m.data.size(),
+                                                          mdevio::datasets::ImageColor::kGray, ref);
       }
     } catch (const std::exception& e) {
       ++bad_images_;
@@ -194,7 +198,8 @@ class Node {
   }
 
   void Publish(const VioStreamOutput& o) {
-    if (o.failure) ROS_WARN("%s: failure (%s), re-initializing", name_.c_str(), o.failure_reason.c_str());
+    if (o.failure)
+      ROS_WARN("%s: failure (%s), re-initializing", name_.c_str(), o.failure_reason.c_str());
     if (!o.initialized) return;
     const ros::Time stamp = Stamp(o.t_ns);
     const Eigen::Quaterniond q = o.state.q_w_b.normalized();
@@ -252,9 +257,10 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");
   std::string config_path;
   if (!pnh.getParam("config_file", config_path)) {
-    std::fprintf(stderr, "mdevio_node: error: set the parameter ~config_file to the yaml "
-                         "(e.g. mdevio_node _config_file:=euroc_config.yaml, or <param "
-                         "name=\"config_file\"> in a launch file, as for vins_estimator)\n");
+    std::fprintf(stderr,
+                 "mdevio_node: error: set the parameter ~config_file to the yaml "
+                 "(e.g. mdevio_node _config_file:=euroc_config.yaml, or <param "
+                 "name=\"config_file\"> in a launch file, as for vins_estimator)\n");
     return 1;
   }
   try {

@@ -87,7 +87,7 @@ double NonNegative(const YAML::Node& n, const std::string& file, const std::stri
   return v;
 }
 
-// Keys of VINS-Mono's and VINS-Fusion's yaml files that change nothing here: ROS topics, output
+// Keys of VINS-Mono's and VINS-Fusion's yaml files that change nothing here: image1_topic, output
 // and pose-graph paths, loop closure, visualization, VINS-Fusion's threading and second camera,
 // and settings that only matter with a feature this program rejects (rolling_shutter_tr,
 // fisheye_mask_path). camera_name is a label.

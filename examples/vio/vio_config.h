@@ -113,7 +113,7 @@ struct VioConfig {
   // ROS 1 topics (mdevio_vio --bag, mdevio_node): image_topic (VINS-Fusion: image0_topic) and
   // imu_topic.
   std::optional<std::string> image_topic, imu_topic;
-  // Keys of VINS-Mono / VINS-Fusion files that have no effect here (topics, output paths, loop
+  // Keys of VINS-Mono / VINS-Fusion files that have no effect here (image1_topic, output paths, loop
   // closure, visualization, ...), in file order; the program prints them on one warning line.
   std::vector<std::string> ignored_keys;
   backend::EstimatorOptions estimator;

@@ -13,7 +13,7 @@ namespace mdevio::datasets {
 namespace {
 
 [[noreturn]] void Fail(const RosMessageRef& ref, const std::string& problem) {
-  throw DatasetError(ref.source, 0, ref.topic, DescribeRosMessage(ref) + ": " + problem);
+  throw DatasetError(ref.source, 0, "", DescribeRosMessage(ref) + ": " + problem);
 }
 
 // To the requested colour; `bgr` is a 1-, 3- or 4-channel 8-bit image in BGR(A) order.

@@ -40,8 +40,9 @@ size_t SortByStamp(std::vector<Item>* items, const std::string& path, const std:
                    [](const Item& a, const Item& b) { return a.t_ns < b.t_ns; });
   for (size_t k = 1; k < items->size(); ++k)
     if ((*items)[k].t_ns == (*items)[k - 1].t_ns)
-      throw DatasetError(path, 0, topic,
-                         "messages " + std::to_string((*items)[k - 1].index) + " and " +
+      throw DatasetError(path, 0, "",
+                         "topic '" + topic + "': messages " +
+                             std::to_string((*items)[k - 1].index) + " and " +
                              std::to_string((*items)[k].index) + " have the same header.stamp " +
                              std::to_string((*items)[k].t_ns) + " ns");
   return late;
@@ -55,7 +56,7 @@ struct ImuItem {
 
 struct ImageItem {
   int64_t t_ns;
-  size_t index;  // place on the topic in bag order
+  size_t index;    // place on the topic in bag order
   size_t message;  // into Impl::messages
 };
 
@@ -65,7 +66,7 @@ struct RosbagReader::Impl {
   std::string path;
   RosbagTopics topics;
   mutable rosbag::Bag bag;
-  mutable std::mutex mutex;  // rosbag::Bag reads are not thread-safe
+  mutable std::mutex mutex;                       // rosbag::Bag reads are not thread-safe
   std::vector<rosbag::MessageInstance> messages;  // the image messages, bag order
   std::vector<ImageItem> images;                  // stamp order
   std::vector<int64_t> frame_t_ns;
@@ -75,8 +76,10 @@ struct RosbagReader::Impl {
   int width = 0, height = 0;
   size_t late_images = 0, late_imu = 0;
 
+  // The message names the topic (the DatasetError field stays empty: it is not a file field).
   [[noreturn]] void Fail(const std::string& topic, const std::string& problem) const {
-    throw DatasetError(path, 0, topic, problem);
+    const bool named = topic.empty() || problem.find("topic '" + topic + "'") != std::string::npos;
+    throw DatasetError(path, 0, "", named ? problem : "topic '" + topic + "': " + problem);
   }
 };
 
@@ -86,8 +89,7 @@ RosbagReader::RosbagReader(const std::string& path, const RosbagTopics& topics)
   m.path = path;
   m.topics = topics;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    m.Fail("", "bag file does not exist");
+  if (!std::filesystem::is_regular_file(path, ec)) m.Fail("", "bag file does not exist");
   try {
     m.bag.open(path, rosbag::bagmode::Read);
   } catch (const rosbag::BagException& e) {
@@ -100,7 +102,8 @@ RosbagReader::RosbagReader(const std::string& path, const RosbagTopics& topics)
     for (const rosbag::ConnectionInfo* c : all.getConnections()) types[c->topic] = c->datatype;
     auto list = [&types] {
       std::string s;
-      for (const auto& [topic, type] : types) s += (s.empty() ? "" : ", ") + topic + " (" + type + ")";
+      for (const auto& [topic, type] : types)
+        s += (s.empty() ? "" : ", ") + topic + " (" + type + ")";
       return s.empty() ? std::string("none") : s;
     };
     auto require = [&](const std::string& topic, const std::string& key,
@@ -110,8 +113,8 @@ RosbagReader::RosbagReader(const std::string& path, const RosbagTopics& topics)
         std::string hint;
         if (types.count(topic + "/compressed"))
           hint = "; '" + topic + "/compressed' exists: set " + key + " to it";
-        m.Fail(topic, "the bag has no topic '" + topic + "' (" + key + "); its topics: " +
-                          list() + hint);
+        m.Fail(topic,
+               "the bag has no topic '" + topic + "' (" + key + "); its topics: " + list() + hint);
       }
       if (std::find(allowed.begin(), allowed.end(), it->second) == allowed.end()) {
         std::string a;
@@ -120,7 +123,8 @@ RosbagReader::RosbagReader(const std::string& path, const RosbagTopics& topics)
       }
       return it->second;
     };
-    const std::string image_type = require(topics.image, "image_topic", {kImageType, kCompressedType});
+    const std::string image_type =
+        require(topics.image, "image_topic", {kImageType, kCompressedType});
     require(topics.imu, "imu_topic", {kImuType});
     m.compressed = image_type == kCompressedType;
 
@@ -154,9 +158,9 @@ RosbagReader::RosbagReader(const std::string& path, const RosbagTopics& topics)
         t_ns = Ns(msg->header.stamp);
         if (index == 0) {
           m.encoding = msg->format;
-          const cv::Mat first = DecodeRosCompressedImage(
-              msg->format, msg->data.data(), msg->data.size(), ImageColor::kUnchanged,
-              {path, topics.image, index, t_ns});
+          const cv::Mat first =
+              DecodeRosCompressedImage(msg->format, msg->data.data(), msg->data.size(),
+                                       ImageColor::kUnchanged, {path, topics.image, index, t_ns});
           m.width = first.cols;
           m.height = first.rows;
         }
@@ -169,15 +173,15 @@ RosbagReader::RosbagReader(const std::string& path, const RosbagTopics& topics)
           m.width = static_cast<int>(msg->width);
           m.height = static_cast<int>(msg->height);
           // An unsupported encoding or a short buffer fails here, at open, not mid-run.
-          RosRawImage raw{msg->encoding, msg->width, msg->height, msg->step, msg->is_bigendian,
-                          msg->data.data(), msg->data.size()};
+          RosRawImage raw{msg->encoding,     msg->width,       msg->height,     msg->step,
+                          msg->is_bigendian, msg->data.data(), msg->data.size()};
           DecodeRosImage(raw, ImageColor::kUnchanged, {path, topics.image, index, t_ns});
         } else if (static_cast<int>(msg->width) != m.width ||
                    static_cast<int>(msg->height) != m.height) {
           m.Fail(topics.image, DescribeRosMessage({path, topics.image, index, t_ns}) + ": " +
-                                   std::to_string(msg->width) + "x" +
-                                   std::to_string(msg->height) + ", the first image is " +
-                                   std::to_string(m.width) + "x" + std::to_string(m.height));
+                                   std::to_string(msg->width) + "x" + std::to_string(msg->height) +
+                                   ", the first image is " + std::to_string(m.width) + "x" +
+                                   std::to_string(m.height));
         }
       }
       m.messages.push_back(mi);
@@ -197,7 +201,9 @@ RosbagReader::~RosbagReader() = default;
 
 const std::string& RosbagReader::path() const { return impl_->path; }
 const RosbagTopics& RosbagReader::topics() const { return impl_->topics; }
-std::string RosbagReader::name() const { return std::filesystem::path(impl_->path).stem().string(); }
+std::string RosbagReader::name() const {
+  return std::filesystem::path(impl_->path).stem().string();
+}
 const std::vector<int64_t>& RosbagReader::frame_t_ns() const { return impl_->frame_t_ns; }
 const std::vector<ImuRecord>& RosbagReader::imu_records() const { return impl_->imu; }
 int RosbagReader::width() const { return impl_->width; }
@@ -226,7 +232,7 @@ cv::Mat RosbagReader::Image(size_t k, ImageColor color) const {
     } else {
       const auto msg = m.messages[it.message].instantiate<sensor_msgs::Image>();
       lock.unlock();
-      const RosRawImage raw{msg->encoding, msg->width,       msg->height,      msg->step,
+      const RosRawImage raw{msg->encoding,     msg->width,       msg->height,     msg->step,
                             msg->is_bigendian, msg->data.data(), msg->data.size()};
       image = DecodeRosImage(raw, color, ref);
     }

@@ -27,11 +27,16 @@ ros::Time Stamp(int64_t t_ns) {
 
 const char* RosImageFormatName(RosImageFormat f) {
   switch (f) {
-    case RosImageFormat::kMono8: return "mono8";
-    case RosImageFormat::kBgr8: return "bgr8";
-    case RosImageFormat::kRgb8: return "rgb8";
-    case RosImageFormat::kJpeg: return "jpeg";
-    case RosImageFormat::kPng: return "png";
+    case RosImageFormat::kMono8:
+      return "mono8";
+    case RosImageFormat::kBgr8:
+      return "bgr8";
+    case RosImageFormat::kRgb8:
+      return "rgb8";
+    case RosImageFormat::kJpeg:
+      return "jpeg";
+    case RosImageFormat::kPng:
+      return "png";
   }
   return "?";
 }
@@ -40,8 +45,8 @@ RosImageFormat ParseRosImageFormat(const std::string& name) {
   for (RosImageFormat f : {RosImageFormat::kMono8, RosImageFormat::kBgr8, RosImageFormat::kRgb8,
                            RosImageFormat::kJpeg, RosImageFormat::kPng})
     if (name == RosImageFormatName(f)) return f;
-  throw std::invalid_argument("image format must be mono8, bgr8, rgb8, jpeg or png (got '" +
-                              name + "')");
+  throw std::invalid_argument("image format must be mono8, bgr8, rgb8, jpeg or png (got '" + name +
+                              "')");
 }
 
 struct RosbagWriter::Impl {
@@ -87,9 +92,10 @@ void RosbagWriter::Close() {
 
 void RosbagWriter::AddImage(int64_t t_ns, const cv::Mat& image, int64_t record_t_ns) {
   Impl& m = *impl_;
-  if (!m.open) throw DatasetError(m.path, 0, m.topics.image, "the bag is closed");
+  const std::string topic = "topic '" + m.topics.image + "': ";
+  if (!m.open) throw DatasetError(m.path, 0, "", topic + "the bag is closed");
   if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
-    throw DatasetError(m.path, 0, m.topics.image, "AddImage needs an 8-bit 1- or 3-channel image");
+    throw DatasetError(m.path, 0, "", topic + "AddImage needs an 8-bit 1- or 3-channel image");
   const ros::Time stamp = Stamp(t_ns), record = Stamp(record_t_ns < 0 ? t_ns : record_t_ns);
   std_msgs::Header header;
   header.seq = m.image_seq++;
@@ -106,7 +112,7 @@ void RosbagWriter::AddImage(int64_t t_ns, const cv::Mat& image, int64_t record_t
       const std::string enc = image.channels() == 1 ? "mono8" : "bgr8";
       msg.format = enc + "; " + RosImageFormatName(f) + " compressed " + enc;
       if (!cv::imencode(f == RosImageFormat::kJpeg ? ".jpg" : ".png", image, msg.data, params))
-        throw DatasetError(m.path, 0, m.topics.image, "cannot encode the image");
+        throw DatasetError(m.path, 0, "", topic + "cannot encode the image");
       m.bag.write(m.topics.image, record, msg);
       return;
     }
@@ -114,14 +120,19 @@ void RosbagWriter::AddImage(int64_t t_ns, const cv::Mat& image, int64_t record_t
     std::string encoding;
     if (f == RosImageFormat::kMono8) {
       encoding = "mono8";
-      if (image.channels() == 3) cv::cvtColor(image, out, cv::COLOR_BGR2GRAY);
-      else out = image;
+      if (image.channels() == 3)
+        cv::cvtColor(image, out, cv::COLOR_BGR2GRAY);
+      else
+        out = image;
     } else {
       encoding = f == RosImageFormat::kBgr8 ? "bgr8" : "rgb8";
       if (image.channels() == 1)
-        cv::cvtColor(image, out, f == RosImageFormat::kBgr8 ? cv::COLOR_GRAY2BGR : cv::COLOR_GRAY2RGB);
-      else if (f == RosImageFormat::kRgb8) cv::cvtColor(image, out, cv::COLOR_BGR2RGB);
-      else out = image;
+        cv::cvtColor(image, out,
+                     f == RosImageFormat::kBgr8 ? cv::COLOR_GRAY2BGR : cv::COLOR_GRAY2RGB);
+      else if (f == RosImageFormat::kRgb8)
+        cv::cvtColor(image, out, cv::COLOR_BGR2RGB);
+      else
+        out = image;
     }
     if (!out.isContinuous()) out = out.clone();
     sensor_msgs::Image msg;
@@ -134,13 +145,14 @@ void RosbagWriter::AddImage(int64_t t_ns, const cv::Mat& image, int64_t record_t
     msg.data.assign(out.data, out.data + static_cast<size_t>(msg.step) * out.rows);
     m.bag.write(m.topics.image, record, msg);
   } catch (const rosbag::BagException& e) {
-    throw DatasetError(m.path, 0, m.topics.image, std::string("cannot write: ") + e.what());
+    throw DatasetError(m.path, 0, "", topic + "cannot write: " + e.what());
   }
 }
 
 void RosbagWriter::AddImu(const ImuRecord& r, int64_t record_t_ns) {
   Impl& m = *impl_;
-  if (!m.open) throw DatasetError(m.path, 0, m.topics.imu, "the bag is closed");
+  const std::string topic = "topic '" + m.topics.imu + "': ";
+  if (!m.open) throw DatasetError(m.path, 0, "", topic + "the bag is closed");
   sensor_msgs::Imu msg;
   msg.header.seq = m.imu_seq++;
   msg.header.stamp = Stamp(r.t_ns);
@@ -155,7 +167,7 @@ void RosbagWriter::AddImu(const ImuRecord& r, int64_t record_t_ns) {
   try {
     m.bag.write(m.topics.imu, Stamp(record_t_ns < 0 ? r.t_ns : record_t_ns), msg);
   } catch (const rosbag::BagException& e) {
-    throw DatasetError(m.path, 0, m.topics.imu, std::string("cannot write: ") + e.what());
+    throw DatasetError(m.path, 0, "", topic + "cannot write: " + e.what());
   }
 }
 

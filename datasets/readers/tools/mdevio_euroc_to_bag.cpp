@@ -37,20 +37,21 @@ std::string CalibrationYaml(const mdevio::datasets::Sequence& s,
   const bool equidistant = c.distortion_model == "equidistant" && c.distortion.size() == 4;
   if (c.distortion_model != "none" && !c.distortion.empty() && !equidistant &&
       !(c.distortion_model == "radtan" && c.distortion.size() == 4))
-    throw std::runtime_error(s.root + ": camera distortion '" + c.distortion_model +
-                             "' with " + std::to_string(c.distortion.size()) +
+    throw std::runtime_error(s.root + ": camera distortion '" + c.distortion_model + "' with " +
+                             std::to_string(c.distortion.size()) +
                              " coefficients has no VINS-Mono form");
   os << "model_type: " << (equidistant ? "KANNALA_BRANDT" : "PINHOLE") << "\n";
   os << "image_width: " << c.width << "\nimage_height: " << c.height << "\n";
   if (equidistant) {
-    os << "projection_parameters:\n   k2: " << Num(c.distortion[0]) << "\n   k3: "
-       << Num(c.distortion[1]) << "\n   k4: " << Num(c.distortion[2]) << "\n   k5: "
-       << Num(c.distortion[3]) << "\n   mu: " << Num(c.fx) << "\n   mv: " << Num(c.fy)
-       << "\n   u0: " << Num(c.cx) << "\n   v0: " << Num(c.cy) << "\n";
+    os << "projection_parameters:\n   k2: " << Num(c.distortion[0])
+       << "\n   k3: " << Num(c.distortion[1]) << "\n   k4: " << Num(c.distortion[2])
+       << "\n   k5: " << Num(c.distortion[3]) << "\n   mu: " << Num(c.fx)
+       << "\n   mv: " << Num(c.fy) << "\n   u0: " << Num(c.cx) << "\n   v0: " << Num(c.cy) << "\n";
   } else {
     const bool has = !c.distortion.empty() && c.distortion_model != "none";
-    os << "distortion_parameters:\n   k1: " << Num(has ? c.distortion[0] : 0) << "\n   k2: "
-       << Num(has ? c.distortion[1] : 0) << "\n   p1: " << Num(has ? c.distortion[2] : 0)
+    os << "distortion_parameters:\n   k1: " << Num(has ? c.distortion[0] : 0)
+       << "\n   k2: " << Num(has ? c.distortion[1] : 0)
+       << "\n   p1: " << Num(has ? c.distortion[2] : 0)
        << "\n   p2: " << Num(has ? c.distortion[3] : 0) << "\n";
     os << "projection_parameters:\n   fx: " << Num(c.fx) << "\n   fy: " << Num(c.fy)
        << "\n   cx: " << Num(c.cx) << "\n   cy: " << Num(c.cy) << "\n";
@@ -78,8 +79,9 @@ int main(int argc, char** argv) {
   int jpeg_quality = 95;
   app.add_option("--euroc", euroc, "EuRoC sequence root (folder holding mav0/)")->required();
   app.add_option("--bag", bag, "bag to write")->required();
-  app.add_option("--format", format, "images: mono8, bgr8, rgb8 (sensor_msgs/Image), jpeg, png "
-                                     "(sensor_msgs/CompressedImage)");
+  app.add_option("--format", format,
+                 "images: mono8, bgr8, rgb8 (sensor_msgs/Image), jpeg, png "
+                 "(sensor_msgs/CompressedImage)");
   app.add_option("--jpeg-quality", jpeg_quality, "jpeg quality 1..100")->check(CLI::Range(1, 100));
   app.add_option("--image-topic", topics.image, "image topic");
   app.add_option("--imu-topic", topics.imu, "IMU topic");
@@ -114,8 +116,8 @@ int main(int argc, char** argv) {
     for (size_t k = 0; k < seq.frames.size(); ++k) {
       while (i < seq.imu_records.size() && seq.imu_records[i].t_ns <= seq.frames[k].t_ns)
         writer.AddImu(seq.imu_records[i++]);
-      writer.AddImage(seq.frames[k].t_ns,
-                      mdevio::datasets::LoadFrameImage(seq, k, mdevio::datasets::ImageColor::kUnchanged));
+      writer.AddImage(seq.frames[k].t_ns, mdevio::datasets::LoadFrameImage(
+                                              seq, k, mdevio::datasets::ImageColor::kUnchanged));
     }
     while (i < seq.imu_records.size()) writer.AddImu(seq.imu_records[i++]);
     writer.Close();
