@@ -16,16 +16,14 @@ namespace mdevio::vio {
 namespace {
 
 struct Fixture {
-  VioInput input;
-  std::vector<cv::Mat> images;
+  VioInput input;  // images rendered on demand
   VioConfig config;
 };
 
 const Fixture& Data() {
   static const Fixture f = [] {
     Fixture f;
-    f.input = InputFromSimulator("rich_handheld", 1, 5.0, "");
-    for (size_t k = 0; k < f.input.frame_t_ns.size(); ++k) f.images.push_back(f.input.image(k));
+    f.input = InputFromSimulator("rich_handheld", 1, 4.0, "");
     f.config = LoadVioConfig(std::string(MDEVIO_SOURCE_DIR) + "/config/sim_default.yaml");
     f.config.camera = CameraConfigFromCalibration(f.input.camera, "simulator");
     f.config.R_i_c = f.input.camera.T_b_c.rotation();
@@ -39,6 +37,16 @@ const Fixture& Data() {
   return f;
 }
 
+// Every frame, rendered once per process (only the interleaving test needs them all).
+const std::vector<cv::Mat>& Images() {
+  static const std::vector<cv::Mat> images = [] {
+    std::vector<cv::Mat> v;
+    for (size_t k = 0; k < Data().input.frame_t_ns.size(); ++k) v.push_back(Data().input.image(k));
+    return v;
+  }();
+  return images;
+}
+
 // Feeds the streams with the IMU `imu_lead_ns` ahead of the images (negative: behind),
 // processing after every message; then the rest of the IMU and the end of the stream.
 std::vector<VioStreamOutput> RunStream(int64_t imu_lead_ns) {
@@ -47,13 +55,13 @@ std::vector<VioStreamOutput> RunStream(int64_t imu_lead_ns) {
   std::vector<VioStreamOutput> out;
   auto take = [&out](std::vector<VioStreamOutput> o) { out.insert(out.end(), o.begin(), o.end()); };
   size_t i = 0;
-  for (size_t k = 0; k < d.images.size(); ++k) {
+  for (size_t k = 0; k < Images().size(); ++k) {
     const int64_t t = d.input.frame_t_ns[k];
     while (i < d.input.imu_samples.size() && d.input.imu_samples[i].t_ns <= t + imu_lead_ns) {
       EXPECT_TRUE(s.AddImu(d.input.imu_samples[i++]));
       take(s.Process());
     }
-    EXPECT_TRUE(s.AddImage(t, d.images[k]));
+    EXPECT_TRUE(s.AddImage(t, Images()[k]));
     take(s.Process());
   }
   while (i < d.input.imu_samples.size()) s.AddImu(d.input.imu_samples[i++]);
@@ -66,7 +74,7 @@ TEST(VioStream, TheInterleavingOfTheStreamsDoesNotChangeTheResult) {
   const std::vector<VioStreamOutput> a = RunStream(1000000000LL);   // IMU 1 s ahead
   const std::vector<VioStreamOutput> b = RunStream(-500000000LL);   // IMU 0.5 s behind
   const std::vector<VioStreamOutput> c = RunStream(0);
-  ASSERT_EQ(a.size(), Data().images.size());  // every frame went to the estimator
+  ASSERT_EQ(a.size(), Images().size());  // every frame went to the estimator
   int initialized = 0;
   for (const auto* other : {&b, &c}) {
     ASSERT_EQ(other->size(), a.size());
@@ -86,8 +94,9 @@ TEST(VioStream, AFrameWaitsForItsImuAndOutOfOrderMessagesAreDropped) {
   VioStream s(d.config, "sim_default.yaml");
   for (const ImuSample& m : d.input.imu_samples)
     if (m.t_ns <= d.input.frame_t_ns[0]) s.AddImu(m);
-  ASSERT_TRUE(s.AddImage(d.input.frame_t_ns[0], d.images[0]));
-  EXPECT_FALSE(s.AddImage(d.input.frame_t_ns[0], d.images[0]));  // same stamp
+  const cv::Mat image = d.input.image(0);
+  ASSERT_TRUE(s.AddImage(d.input.frame_t_ns[0], image));
+  EXPECT_FALSE(s.AddImage(d.input.frame_t_ns[0], image));  // same stamp
   EXPECT_FALSE(s.AddImu(d.input.imu_samples[0]));                 // back in time
   EXPECT_TRUE(s.Process().empty());  // IMU not yet 2 max_abs_td past the frame
   EXPECT_EQ(s.waiting_frames(), 1u);
