@@ -3,11 +3,8 @@
 # and the runner (examples/variants/ builds one program per variant on it).
 find_package(CLI11 CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
-<<<<<<< HEAD
-add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp vio_runner.cpp fault_injection.cpp)
-=======
-add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp vio_runner.cpp vio_stream.cpp)
->>>>>>> issue13-ros
+add_library(mdevio_vio_app STATIC vio_config.cpp vio_input.cpp vio_runner.cpp vio_stream.cpp
+                                  fault_injection.cpp)
 add_library(mdevio::vio_app ALIAS mdevio_vio_app)
 # examples/ for camera_from_calibration.h, shared with frontend_suite.
 target_include_directories(mdevio_vio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
