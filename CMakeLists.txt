@@ -18,6 +18,15 @@ if(MDEVIO_SANITIZE)
   add_compile_options(-fsanitize=${MDEVIO_SANITIZE} -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${MDEVIO_SANITIZE})
 endif()
+# libFuzzer targets tests/fuzz/fuzz_* (clang only; scripts/run_fuzz.sh): everything is built with
+# libFuzzer's coverage instrumentation, the fuzz executables link its main.
+option(MDEVIO_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+if(MDEVIO_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MDEVIO_BUILD_FUZZERS needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MdevioWarnings)

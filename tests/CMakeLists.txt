@@ -27,6 +27,6 @@ function(mdevio_add_test name)
 endfunction()
 
 foreach(dir factors frontend depth backend_init backend evaluation datasets simulator vio e2e
-            install)
+            install fuzz)
   add_subdirectory(${dir})
 endforeach()
