@@ -1,0 +1,35 @@
+# Sourced by run_asan.sh and run_fuzz.sh: the one clang build both use (build-asan), so that the
+# sanitizer test run and the fuzz targets compile the libraries once.
+#   clang-14, AddressSanitizer + UndefinedBehaviorSanitizer, -fno-sanitize-recover=undefined
+#   (UB aborts), -O1 -g with assertions on (no NDEBUG), libFuzzer coverage instrumentation
+#   (MDEVIO_BUILD_FUZZERS=ON), benchmarks off.
+# Environment: MDEVIO_ASAN_BUILD_DIR (default build-asan), MDEVIO_JOBS (default nproc),
+# MDEVIO_CLANG_VERSION (default 14).
+ASAN_BUILD_DIR=${MDEVIO_ASAN_BUILD_DIR:-build-asan}
+ASAN_JOBS=${MDEVIO_JOBS:-$(nproc)}
+CLANG_VERSION=${MDEVIO_CLANG_VERSION:-14}
+
+# asan_build TARGET...: configures (first time) and builds the given targets.
+asan_build() {
+  local cc="clang-$CLANG_VERSION" cxx="clang++-$CLANG_VERSION"
+  if ! command -v "$cxx" >/dev/null; then
+    echo "asan_build: $cxx not found (scripts/install_deps.sh installs clang-$CLANG_VERSION)" >&2
+    return 1
+  fi
+  if [ ! -f "$ASAN_BUILD_DIR/CMakeCache.txt" ]; then
+    CC=$cc CXX=$cxx cmake -S . -B "$ASAN_BUILD_DIR" \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+      -DMDEVIO_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined" \
+      -DMDEVIO_BUILD_FUZZERS=ON -DMDEVIO_BUILD_BENCHMARKS=OFF \
+      >"$ASAN_BUILD_DIR.configure.log" 2>&1 || { cat "$ASAN_BUILD_DIR.configure.log"; return 1; }
+  fi
+  cmake --build "$ASAN_BUILD_DIR" -j"$ASAN_JOBS" --target "$@"
+}
+
+# Sanitizer reports stop the process with a non-zero exit; stacks are symbolized when
+# llvm-symbolizer is installed.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1:${ASAN_OPTIONS:-}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
+if [ -z "${ASAN_SYMBOLIZER_PATH:-}" ] && [ -x "/usr/lib/llvm-$CLANG_VERSION/bin/llvm-symbolizer" ]; then
+  export ASAN_SYMBOLIZER_PATH="/usr/lib/llvm-$CLANG_VERSION/bin/llvm-symbolizer"
+fi
