@@ -140,6 +140,40 @@ TEST(DepthMapIo, NpyOfOtherKindsIsRejected) {
   EXPECT_EQ(CaptureError([&] { ds::ReadNpyDepth(p); }).field(), "magic");
 }
 
+// Found by fuzz_npy (tests/fuzz/regressions/npy/): a dimension beyond uint64 escaped as
+// std::out_of_range, and a shape whose element count wraps around size_t passed the size check
+// (read as a 1x4 map, or as an empty one with a null memcpy).
+TEST(DepthMapIo, NpyShapesBeyondSizeTAreRejected) {
+  mdevio::test::TempDir dir;
+  const std::string p = (dir.path() / "huge.npy").string();
+  struct Case {
+    const char* shape;
+    std::size_t bytes;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"(99999999999999999999999, 2)", 16, "dimension '99999999999999999999999' out of range"},
+      {"(4611686018427387904, 4)", 0, "is too large"},   // 2^62 * 4 elements: wraps to 0
+      {"(4611686018427387905, 4)", 16, "is too large"},  // wraps to 4 elements
+      {"(2, 2305843009213693952)", 16, "is too large"},  // 2^61 * 2 * 4 bytes: wraps to 0
+  };
+  for (const Case& c : cases) {
+    WriteRawNpy(p, std::string("{'descr': '<f4', 'fortran_order': False, 'shape': ") + c.shape +
+                       ", }",
+                c.bytes);
+    const ds::DatasetError e = CaptureError([&] { ds::ReadNpy(p); });
+    EXPECT_EQ(e.field(), "shape") << c.shape;
+    EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    EXPECT_EQ(CaptureError([&] { ds::ReadNpyDepth(p); }).field(), "shape") << c.shape;
+  }
+  // A zero dimension makes the array empty whatever the others are.
+  WriteRawNpy(p, "{'descr': '<f4', 'fortran_order': False, "
+                 "'shape': (4611686018427387904, 0, 4611686018427387904), }", 0);
+  const ds::NpyArray empty = ds::ReadNpy(p);
+  EXPECT_EQ(empty.size(), 0u);
+  EXPECT_TRUE(empty.data.empty());
+}
+
 TEST(DepthMapIo, Png16RoundTripWithinHalfAStep) {
   mdevio::test::TempDir dir;
   const std::string p = (dir.path() / "d.png").string();

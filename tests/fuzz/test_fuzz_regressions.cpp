@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct Target {
   const char* name;
   bool (*run)(const uint8_t*, size_t);
 };
+
+// Test names and failure messages show the target's name.
+void PrintTo(const Target& t, std::ostream* os) { *os << t.name; }
 
 const Target kTargets[] = {
     {"csv_table", mdevio::fuzz::FuzzCsvTable},

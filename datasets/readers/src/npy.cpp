@@ -1,8 +1,10 @@
 #include "mdevio/datasets/npy.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include <opencv2/core.hpp>
 
@@ -135,12 +137,25 @@ NpyArray ReadNpy(const std::string& path) {
       item = item.substr(b, item.find_last_not_of(" \t") - b + 1);
       if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos)
         throw DatasetError(path, 0, "shape", "malformed dimension '" + item + "' in " + shape);
-      array.shape.push_back(std::stoull(item));
+      std::size_t dim = 0;
+      const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), dim);
+      if (ec != std::errc() || end != item.data() + item.size())
+        throw DatasetError(path, 0, "shape", "dimension '" + item + "' out of range in " + shape);
+      array.shape.push_back(dim);
     }
     start = comma + 1;
   }
+  // Element and byte counts that do not fit in size_t would wrap and pass the size check below
+  // with a shape the data does not have.
+  const std::size_t max = std::numeric_limits<std::size_t>::max();
+  std::size_t n_bytes = NpyArray::ItemSize(array.dtype);
+  if (std::find(array.shape.begin(), array.shape.end(), 0) != array.shape.end()) n_bytes = 0;
+  for (std::size_t d : array.shape) {
+    if (n_bytes != 0 && d > max / n_bytes)
+      throw DatasetError(path, 0, "shape", "shape " + shape + " is too large");
+    n_bytes *= d;
+  }
   const std::size_t data_offset = offset + header_len;
-  const std::size_t n_bytes = array.size() * NpyArray::ItemSize(array.dtype);
   if (bytes.size() - data_offset < n_bytes)
     throw DatasetError(path, 0, "data",
                        "truncated: shape " + shape + " needs " + std::to_string(n_bytes) +
