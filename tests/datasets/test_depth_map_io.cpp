@@ -5,6 +5,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -226,6 +228,21 @@ TEST(DepthMapIo, PngFloat32BytesRoundTripAndByteLayout) {
   const ds::DatasetError e =
       CaptureError([&] { ds::ReadDepthMap(p, ds::DepthSourceConfig{}, 640, 640); });
   EXPECT_NE(std::string(e.what()).find("24x16, expected 640x640"), std::string::npos);
+}
+
+// Found by fuzz_png_depth (tests/fuzz/regressions/png_depth/): an image whose header is beyond
+// OpenCV's size limits made cv::imread throw cv::Exception through every image reader.
+TEST(DepthMapIo, ImageBeyondOpenCvLimitsIsADatasetError) {
+  mdevio::test::TempDir dir;
+  const std::string p = (dir.path() / "huge.png").string();
+  std::ofstream(p, std::ios::binary) << "P5\n299999999 2\n255\n" << std::string(8, '\1');
+  for (const auto& read : std::vector<std::function<void()>>{
+           [&] { ds::ReadPng16Depth(p, 0.001); },
+           [&] { ds::ReadDepthMap(p, ds::DepthSourceConfig{}); }}) {
+    const ds::DatasetError e = CaptureError(read);
+    EXPECT_EQ(e.file(), p);
+    EXPECT_NE(std::string(e.what()).find("cannot decode image"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DepthMapIo, TimestampFromFileName) {

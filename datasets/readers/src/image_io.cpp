@@ -29,7 +29,12 @@ cv::Mat LoadImage(const std::string& path, int expected_width, int expected_heig
   int flags = cv::IMREAD_GRAYSCALE;
   if (color == ImageColor::kColor) flags = cv::IMREAD_COLOR;
   if (color == ImageColor::kUnchanged) flags = cv::IMREAD_UNCHANGED;
-  cv::Mat image = cv::imread(path, flags);
+  cv::Mat image;
+  try {
+    image = cv::imread(path, flags);
+  } catch (const cv::Exception& e) {  // e.g. a header beyond OpenCV's size limits (fuzz_png_depth)
+    throw DatasetError(path, 0, "", "cannot decode image (" + e.err + ")");
+  }
   if (image.empty()) throw DatasetError(path, 0, "", "cannot decode image");
   if ((expected_width > 0 && image.cols != expected_width) ||
       (expected_height > 0 && image.rows != expected_height)) {
