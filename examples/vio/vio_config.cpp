@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
@@ -41,6 +42,9 @@ int Integer(const YAML::Node& n, const std::string& file, const std::string& key
   const double v = Number(n, file, key);
   if (v != std::floor(v) || v < min)
     ConfigError(file, key, "must be an integer >= " + std::to_string(min));
+  // Beyond int the cast is undefined behaviour (fuzz_vio_config).
+  if (v > std::numeric_limits<int>::max())
+    ConfigError(file, key, "must be at most " + std::to_string(std::numeric_limits<int>::max()));
   return static_cast<int>(v);
 }
 

@@ -519,5 +519,16 @@ TEST(VioConfig, BadFilesAndValuesNameTheFileAndKey) {
   }
 }
 
+// Found by fuzzing (tests/fuzz/regressions/vio_config/): integer keys beyond int were cast with
+// undefined behaviour (UBSan: "1e+300 is outside the range of representable values of type
+// 'int'").
+TEST(VioConfig, IntegerKeysBeyondIntAreErrors) {
+  ExpectError("max_cnt: 1e300\n", "'max_cnt': must be at most 2147483647");
+  ExpectError("window_size: 3000000000\n", "'window_size': must be at most");
+  ExpectError("image_width: 2147483648\nimage_height: 480\n", "'image_width': must be at most");
+  test::TempDir dir;
+  EXPECT_EQ(LoadVioConfig(Write(dir, "max_cnt: 2147483647\n")).tracker.max_features, 2147483647);
+}
+
 }  // namespace
 }  // namespace mdevio::vio
