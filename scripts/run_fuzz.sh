@@ -2,9 +2,10 @@
 # libFuzzer runs of the parsers (tests/fuzz/, docs/reliability_ci.md): builds the fuzz targets in
 # the clang ASan+UBSan build that scripts/run_asan.sh uses (build-asan, scripts/asan_build.sh)
 # and runs each for a bounded time on a copy of its committed seed corpus
-# (tests/fuzz/corpus/<target>/, left unchanged). Any crash, sanitizer report, leak, timeout
-# (> 10 s for one input) or out-of-memory (> 2 GB) fails the script; the input that caused it is
-# left in <build>/fuzz/<target>/artifacts/ and named in the output. A fixed crash's input goes to
+# (tests/fuzz/corpus/<target>/, left unchanged) with its dictionary (tests/fuzz/dict/). Any
+# crash, sanitizer report, leak, timeout (> 10 s for one input) or out-of-memory (> 2 GB) fails
+# the script; the input that caused it is left in <build>/fuzz/<target>/artifacts/ and named in
+# the output. A fixed crash's input goes to
 # tests/fuzz/regressions/<target>/, where test_fuzz_regressions replays it in every build.
 #
 # Targets: csv_table (EuRoC csv and text tables), vio_config (the VIO YAML configuration), npy,
@@ -35,9 +36,11 @@ fuzz_one() {
   local t=$1 work="$ASAN_BUILD_DIR/fuzz/$1"
   rm -rf "$work"
   mkdir -p "$work/corpus" "$work/artifacts"
+  local dict=()
+  [ -f "tests/fuzz/dict/$t.dict" ] && dict=(-dict="tests/fuzz/dict/$t.dict")
   # The first folder receives the new inputs the fuzzer keeps; the committed one is only read.
   "$ASAN_BUILD_DIR/tests/fuzz/fuzz_$t" -max_total_time="$SECONDS_PER_TARGET" -timeout=10 \
-    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
+    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$work/artifacts/" "${dict[@]}" \
     "$work/corpus" "tests/fuzz/corpus/$t" >"$work/fuzz.log" 2>&1
 }
 

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Writes the seed corpora tests/fuzz/corpus/<target>/ (committed; rerun after editing this file).
+"""Writes the seed corpora tests/fuzz/corpus/<target>/ and the libFuzzer dictionaries
+tests/fuzz/dict/<target>.dict (committed; rerun after editing this file or the VIO keys).
 
 A handful of valid files and edge cases per fuzz target, written from scratch (no dataset files
 are copied): the fuzzer mutates them, test_fuzz_regressions replays them in every build.
 Standard library only.
 """
 import os
+import re
 import struct
 import sys
 import zlib
@@ -219,4 +221,34 @@ write("png_depth", "rgba8_float_bytes_2x1", png(2, 1, 8, 6, [struct.pack("<2f", 
 write("png_depth", "gray8_wrong_type", png(2, 2, 8, 0, [b"\1\2", b"\3\4"]))
 write("png_depth", "truncated", png(3, 2, 16, 0, [b"\0" * 6, b"\0" * 6])[:40])
 write("png_depth", "not_png", "P5\n2 2\n255\n\1\2\3\4")
+# --- libFuzzer dictionaries (dict/<target>.dict): keywords the mutator splices in ---
+def write_dict(target, words):
+    d = os.path.join(HERE, "dict")
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, target + ".dict"), "w") as f:
+        for w in words:
+            escaped = "".join(chr(b) if 32 <= b < 127 and chr(b) not in '\\"' else "\\x%02X" % b
+                              for b in w.encode("latin-1"))
+            f.write('"%s"\n' % escaped)
+
+NUMBERS = ["0", "-1", "1e300", "-1e300", "2147483648", "9223372036854775808", ".nan", ".inf",
+           "1e-320", "0x10"]
+with open(os.path.join(HERE, "..", "..", "examples", "vio", "vio_config.cpp")) as f:
+    source = f.read()
+vio_keys = sorted(set(re.findall(r'key == "([A-Za-z0-9_]+)"', source)) |
+                  set(re.findall(r'^ +"([a-z0-9_]+)",', source, re.M)))
+write_dict("vio_config", vio_keys + NUMBERS + [
+    "#cam0_calib_file\n", "%YAML:1.0", "!!opencv-matrix", "data: [", "{k1: ", "PINHOLE",
+    "KANNALA_BRANDT", "dr_orc_mdi", "files", "onnx", "true", "false"])
+write_dict("euroc_sensor_yaml", [
+    "T_BS", "cols", "rows", "data", "rate_hz", "resolution", "camera_model", "pinhole",
+    "intrinsics", "distortion_model", "radial-tangential", "equidistant",
+    "distortion_coefficients", "gyroscope_noise_density", "gyroscope_random_walk",
+    "accelerometer_noise_density", "accelerometer_random_walk", "%YAML:1.0"] + NUMBERS)
+write_dict("npy", ["\x93NUMPY", "'descr'", "'<f2'", "'<f4'", "'<f8'", "'<i8'", "'>f4'",
+                   "'fortran_order'", "True", "False", "'shape'", "()", "(1,)",
+                   "18446744073709551615", "4611686018427387904"])
+write_dict("csv_table", ["#", ",", "\r\n", "1000", "9223372036854775807", "+", "-", "e308",
+                         "nan", "inf", "1000.png"])
+
 print("corpus written under", os.path.join(HERE, "corpus"), file=sys.stderr)
