@@ -8,6 +8,8 @@ PACKAGES=(
   libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev libcli11-dev libhdf5-dev
   python3 python3-numpy python3-matplotlib python3-nlopt
+  # scripts/run_asan.sh and run_fuzz.sh: clang with its sanitizer and libFuzzer runtimes
+  clang-14 libclang-rt-14-dev llvm-14
 )
 
 missing=()
