@@ -1,48 +1,64 @@
 #!/usr/bin/env bash
 # ThreadSanitizer check of the asynchronous depth worker (the project's one place with threads
-# and queues): configures a separate build (build-tsan, -fsanitize=thread everywhere), builds only
-# test_depth_worker and runs it; any TSan report fails the script (halt_on_error=1).
+# and queues): configures a separate build (build-tsan, -fsanitize=thread everywhere), builds
+# test_depth_worker and runs it; with MDEVIO_TSAN_ESTIMATOR=1 also the estimator test that drives
+# the real asynchronous worker (DepthPriorsInEstimator.AsyncWorkerDeliversLateMapsAndPriorsAppear
+# of test_depth_priors_in_estimator). Any TSan report fails the script (halt_on_error=1).
+# The estimator test is off in CI: it runs in seconds, but building the estimator under TSan took
+# 8.7 CPU-minutes here (over 4 minutes on CI's 2 cores), beyond the sanitizers' budget. Measured
+# clean on 2026-12-18.
 #
 # Old kernels aside, TSan (gcc 12) aborts with "unexpected memory mapping" when the kernel's
 # mmap ASLR uses more bits than its shadow layout expects (vm.mmap_rnd_bits > 28 on x86-64).
 # Then the test is re-run with ASLR off for that process (setarch -R), which needs no root.
 # Environment: MDEVIO_TSAN_BUILD_DIR (default build-tsan), MDEVIO_JOBS (default nproc),
-# MDEVIO_TSAN_REPEAT (test repetitions, default 5).
+# MDEVIO_TSAN_REPEAT (repetitions of the worker's tests, default 5; the estimator test runs once),
+# MDEVIO_TSAN_ESTIMATOR (default 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${MDEVIO_TSAN_BUILD_DIR:-build-tsan}
 JOBS=${MDEVIO_JOBS:-$(nproc)}
 REPEAT=${MDEVIO_TSAN_REPEAT:-5}
+ESTIMATOR=${MDEVIO_TSAN_ESTIMATOR:-0}
 
 # Examples stay configured (not built): the test tree refers to example targets, so
 # MDEVIO_BUILD_EXAMPLES=OFF does not configure with tests on.
 cmake -S . -B "$BUILD_DIR" -DMDEVIO_SANITIZE=thread -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DMDEVIO_BUILD_BENCHMARKS=OFF >"$BUILD_DIR.configure.log" 2>&1 ||
   { cat "$BUILD_DIR.configure.log"; exit 1; }
-cmake --build "$BUILD_DIR" -j"$JOBS" --target test_depth_worker
+targets=(test_depth_worker)
+[ "$ESTIMATOR" = "0" ] || targets+=(test_depth_priors_in_estimator)
+cmake --build "$BUILD_DIR" -j"$JOBS" --target "${targets[@]}"
 
-TEST_BIN="$BUILD_DIR/tests/depth/test_depth_worker"
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ${TSAN_OPTIONS:-}"
-LOG="$BUILD_DIR/tsan_depth_worker.log"
 
-run() { "$@" --gtest_repeat="$REPEAT" >"$LOG" 2>&1; }
-
-status=0
-run "$TEST_BIN" || status=$?
-if [ "$status" -ne 0 ] && grep -q "unexpected memory mapping" "$LOG"; then
-  if ! command -v setarch >/dev/null; then
-    cat "$LOG"
-    echo "run_tsan.sh: TSan needs ASLR off on this kernel and setarch is missing" >&2
+# check NAME BINARY ARGS...: runs one test program under TSan; exits on a report or failure.
+check() {
+  local name=$1 log="$BUILD_DIR/tsan_$1.log" status=0
+  shift
+  "$@" >"$log" 2>&1 || status=$?
+  if [ "$status" -ne 0 ] && grep -q "unexpected memory mapping" "$log"; then
+    if ! command -v setarch >/dev/null; then
+      cat "$log"
+      echo "run_tsan.sh: TSan needs ASLR off on this kernel and setarch is missing" >&2
+      exit 1
+    fi
+    echo "run_tsan.sh: TSan rejected the address layout; re-running $name with setarch -R (ASLR off)"
+    status=0
+    setarch "$(uname -m)" -R "$@" >"$log" 2>&1 || status=$?
+  fi
+  if [ "$status" -ne 0 ] || grep -q "WARNING: ThreadSanitizer" "$log"; then
+    cat "$log"
+    echo "run_tsan.sh: $name failed under ThreadSanitizer (exit $status)" >&2
     exit 1
   fi
-  echo "run_tsan.sh: TSan rejected the address layout; re-running with setarch -R (ASLR off)"
-  status=0
-  run setarch "$(uname -m)" -R "$TEST_BIN" || status=$?
-fi
-if [ "$status" -ne 0 ] || grep -q "WARNING: ThreadSanitizer" "$LOG"; then
-  cat "$LOG"
-  echo "run_tsan.sh: test_depth_worker failed under ThreadSanitizer (exit $status)" >&2
-  exit 1
-fi
-grep -E "^\[  PASSED  \]" "$LOG" | tail -1
+  grep -E "^\[  PASSED  \]" "$log" | tail -1
+}
+
+check depth_worker "$BUILD_DIR/tests/depth/test_depth_worker" --gtest_repeat="$REPEAT"
 echo "run_tsan.sh: no ThreadSanitizer reports in $REPEAT runs of test_depth_worker"
+if [ "$ESTIMATOR" != "0" ]; then
+  check estimator_async_worker "$BUILD_DIR/tests/backend/test_depth_priors_in_estimator" \
+    --gtest_filter=DepthPriorsInEstimator.AsyncWorkerDeliversLateMapsAndPriorsAppear
+  echo "run_tsan.sh: no ThreadSanitizer reports in the estimator's asynchronous-worker test"
+fi
