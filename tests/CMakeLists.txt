@@ -27,8 +27,7 @@ function(mdevio_add_test name)
 endfunction()
 
 foreach(dir factors frontend depth backend_init backend evaluation datasets simulator vio e2e
-            reliability
-            install)
+            reliability install fuzz)
   add_subdirectory(${dir})
 endforeach()
 if(MDEVIO_HAVE_ROSBAG)

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -140,6 +142,40 @@ TEST(DepthMapIo, NpyOfOtherKindsIsRejected) {
   EXPECT_EQ(CaptureError([&] { ds::ReadNpyDepth(p); }).field(), "magic");
 }
 
+// Found by fuzz_npy (tests/fuzz/regressions/npy/): a dimension beyond uint64 escaped as
+// std::out_of_range, and a shape whose element count wraps around size_t passed the size check
+// (read as a 1x4 map, or as an empty one with a null memcpy).
+TEST(DepthMapIo, NpyShapesBeyondSizeTAreRejected) {
+  mdevio::test::TempDir dir;
+  const std::string p = (dir.path() / "huge.npy").string();
+  struct Case {
+    const char* shape;
+    std::size_t bytes;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"(99999999999999999999999, 2)", 16, "dimension '99999999999999999999999' out of range"},
+      {"(4611686018427387904, 4)", 0, "is too large"},   // 2^62 * 4 elements: wraps to 0
+      {"(4611686018427387905, 4)", 16, "is too large"},  // wraps to 4 elements
+      {"(2, 2305843009213693952)", 16, "is too large"},  // 2^61 * 2 * 4 bytes: wraps to 0
+  };
+  for (const Case& c : cases) {
+    WriteRawNpy(p, std::string("{'descr': '<f4', 'fortran_order': False, 'shape': ") + c.shape +
+                       ", }",
+                c.bytes);
+    const ds::DatasetError e = CaptureError([&] { ds::ReadNpy(p); });
+    EXPECT_EQ(e.field(), "shape") << c.shape;
+    EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    EXPECT_EQ(CaptureError([&] { ds::ReadNpyDepth(p); }).field(), "shape") << c.shape;
+  }
+  // A zero dimension makes the array empty whatever the others are.
+  WriteRawNpy(p, "{'descr': '<f4', 'fortran_order': False, "
+                 "'shape': (4611686018427387904, 0, 4611686018427387904), }", 0);
+  const ds::NpyArray empty = ds::ReadNpy(p);
+  EXPECT_EQ(empty.size(), 0u);
+  EXPECT_TRUE(empty.data.empty());
+}
+
 TEST(DepthMapIo, Png16RoundTripWithinHalfAStep) {
   mdevio::test::TempDir dir;
   const std::string p = (dir.path() / "d.png").string();
@@ -192,6 +228,21 @@ TEST(DepthMapIo, PngFloat32BytesRoundTripAndByteLayout) {
   const ds::DatasetError e =
       CaptureError([&] { ds::ReadDepthMap(p, ds::DepthSourceConfig{}, 640, 640); });
   EXPECT_NE(std::string(e.what()).find("24x16, expected 640x640"), std::string::npos);
+}
+
+// Found by fuzz_png_depth (tests/fuzz/regressions/png_depth/): an image whose header is beyond
+// OpenCV's size limits made cv::imread throw cv::Exception through every image reader.
+TEST(DepthMapIo, ImageBeyondOpenCvLimitsIsADatasetError) {
+  mdevio::test::TempDir dir;
+  const std::string p = (dir.path() / "huge.png").string();
+  std::ofstream(p, std::ios::binary) << "P5\n299999999 2\n255\n" << std::string(8, '\1');
+  for (const auto& read : std::vector<std::function<void()>>{
+           [&] { ds::ReadPng16Depth(p, 0.001); },
+           [&] { ds::ReadDepthMap(p, ds::DepthSourceConfig{}); }}) {
+    const ds::DatasetError e = CaptureError(read);
+    EXPECT_EQ(e.file(), p);
+    EXPECT_NE(std::string(e.what()).find("cannot decode image"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DepthMapIo, TimestampFromFileName) {
