@@ -3,6 +3,7 @@ target_link_libraries(factor_graph_demo PRIVATE mdevio::factors)
 mdevio_set_warnings(factor_graph_demo)
 
 add_subdirectory(vio)
+add_subdirectory(foreign_estimator)
 add_subdirectory(frontend_suite)
 add_subdirectory(variants)
 if(MDEVIO_HAVE_ROS_NODE)
