@@ -74,7 +74,14 @@ TEST(AffineAlignment, RefusesANegativeScale) {
   std::mt19937_64 rng(1);
   std::vector<DepthCorrespondence> c;
   for (int i = 0; i < 40; ++i) c.push_back({1.0 - 0.02 * i, 0.1 + 0.02 * i});
-  const AffineFit fit = FitAffine(c, o, &rng);
+  // The rank-correlation test sees the reversed order first (rho = -1) ...
+  AffineFit fit = FitAffine(c, o, &rng);
+  EXPECT_FALSE(fit.ok);
+  EXPECT_NE(fit.refused.find("rank correlation -1"), std::string::npos) << fit.refused;
+  // ... and without it RANSAC finds no s > 0 sample.
+  AffineAlignmentOptions no_rank = o;
+  no_rank.min_rank_correlation_z = -1e9;
+  fit = FitAffine(c, no_rank, &rng);
   EXPECT_FALSE(fit.ok);
   EXPECT_NE(fit.refused.find("s > 0"), std::string::npos) << fit.refused;
   AffineAlignment a(o);

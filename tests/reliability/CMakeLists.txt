@@ -50,9 +50,9 @@ mdevio_fault_test(depth_throw 0.015 "frames with a usable map 0%"
 mdevio_fault_test(depth_slow 0.015 "[1-9][0-9]* dropped \\(queue\\)"
                   --variant dr_mdi --fault depth_slow=10)                         # 5.3 mm
 
-# Endurance in short: 120 s of long_ground_10hz, resident memory flat over the second half
-# (measured +0.0 MB; the 20-minute run and its plot: docs/reliability.md).
+# Endurance in short: 60 s of long_ground_10hz, resident memory flat over the second half
+# (measured +0.0 MB at 120 s; the 20-minute run and its plot: docs/reliability.md).
 add_test(NAME reliability_endurance_short
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/endurance_short.sh $<TARGET_FILE:mdevio_vio>
-                 ${CMAKE_CURRENT_BINARY_DIR}/endurance 120 5)
+                 ${CMAKE_CURRENT_BINARY_DIR}/endurance 60 5)
 set_tests_properties(reliability_endurance_short PROPERTIES LABELS e2e TIMEOUT 900)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The endurance check in short (docs/reliability.md, "Endurance"): 120 s of the 10 Hz ground
+# The endurance check in short (docs/reliability.md, "Endurance"): 60 s of the 10 Hz ground
 # robot; resident memory must not grow by more than MAX_GROWTH_MB over the second half.
 #   endurance_short.sh MDEVIO_VIO WORK_DIR DURATION_S MAX_GROWTH_MB
 set -euo pipefail
