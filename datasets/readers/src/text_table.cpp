@@ -12,7 +12,9 @@ namespace mdevio::datasets {
 namespace {
 
 std::string Trim(const std::string& s) {
-  const char* ws = " \t\r\n";
+  // The characters std::isspace knows (the whitespace splitter uses it): a line of only
+  // form feeds or vertical tabs is blank, not a row without fields.
+  const char* ws = " \t\n\v\f\r";
   const std::size_t b = s.find_first_not_of(ws);
   if (b == std::string::npos) return {};
   const std::size_t e = s.find_last_not_of(ws);
