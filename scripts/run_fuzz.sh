@@ -12,13 +12,22 @@
 # euroc_sensor_yaml, png_depth (16-bit / float-bytes depth PNGs). They run MDEVIO_FUZZ_PARALLEL
 # (default nproc) at a time.
 # Environment: MDEVIO_FUZZ_SECONDS (per target, default 30), MDEVIO_FUZZ_TARGETS (space-separated
-# subset), MDEVIO_FUZZ_PARALLEL, and those of scripts/asan_build.sh.
+# subset), MDEVIO_FUZZ_PARALLEL, and those of scripts/asan_build.sh. MDEVIO_FUZZ_RUNS=N runs N
+# inputs per target from libFuzzer seed MDEVIO_FUZZ_SEED (default 1) instead of a time budget:
+# the same inputs on every machine, so a CI run repeats exactly (CI uses it; the time cap
+# MDEVIO_FUZZ_SECONDS still applies as a safety net).
 # Longer local run of one target: MDEVIO_FUZZ_SECONDS=600 MDEVIO_FUZZ_TARGETS=npy \
 #   bash scripts/run_fuzz.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/asan_build.sh
 SECONDS_PER_TARGET=${MDEVIO_FUZZ_SECONDS:-30}
+budget=()
+budget_text="at most ${SECONDS_PER_TARGET} s"
+if [ -n "${MDEVIO_FUZZ_RUNS:-}" ]; then
+  budget=(-runs="$MDEVIO_FUZZ_RUNS" -seed="${MDEVIO_FUZZ_SEED:-1}")
+  budget_text="budget $MDEVIO_FUZZ_RUNS runs from seed ${MDEVIO_FUZZ_SEED:-1}, $budget_text"
+fi
 TARGETS=${MDEVIO_FUZZ_TARGETS:-csv_table vio_config npy euroc_sensor_yaml png_depth}
 PARALLEL=${MDEVIO_FUZZ_PARALLEL:-$(nproc)}
 
@@ -39,7 +48,7 @@ fuzz_one() {
   local dict=()
   [ -f "tests/fuzz/dict/$t.dict" ] && dict=(-dict="tests/fuzz/dict/$t.dict")
   # The first folder receives the new inputs the fuzzer keeps; the committed one is only read.
-  "$ASAN_BUILD_DIR/tests/fuzz/fuzz_$t" -max_total_time="$SECONDS_PER_TARGET" -timeout=10 \
+  "$ASAN_BUILD_DIR/tests/fuzz/fuzz_$t" -max_total_time="$SECONDS_PER_TARGET" "${budget[@]}" -timeout=10 \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$work/artifacts/" "${dict[@]}" \
     "$work/corpus" "tests/fuzz/corpus/$t" >"$work/fuzz.log" 2>&1
 }
@@ -76,7 +85,7 @@ for t in $TARGETS; do
       echo "run_fuzz.sh: fuzz_$t: input kept in $a; reproduce with $ASAN_BUILD_DIR/tests/fuzz/fuzz_$t $a"
     done
   else
-    echo "run_fuzz.sh: fuzz_$t: $runs inputs in ${SECONDS_PER_TARGET} s, no crash ($(find "$work/corpus" -type f | wc -l) new corpus inputs)"
+    echo "run_fuzz.sh: fuzz_$t: $runs inputs ($budget_text), no crash ($(find "$work/corpus" -type f | wc -l) new corpus inputs)"
   fi
 done
 echo "run_fuzz.sh: fuzzing took $((SECONDS - start)) s"
