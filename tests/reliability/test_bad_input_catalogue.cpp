@@ -88,10 +88,19 @@ TEST_F(CatalogueEuroc, InfInTheImuFileIsRejected) {
 }
 
 TEST_F(CatalogueEuroc, UndecodablePngNamesTheImage) {
-  std::ofstream(FirstImage(), std::ios::trunc | std::ios::binary) << "\x89PNG\r\n not an image";
-  const DatasetError e = CaptureError([&] { ReadEuroc(dir_.str()); });
+  // A PNG signature with garbage after it: the decoder fails.
+  std::ofstream(FirstImage(), std::ios::trunc | std::ios::binary)
+      << std::string("\x89PNG\r\n\x1a\n", 8) << " not an image";
+  DatasetError e = CaptureError([&] { ReadEuroc(dir_.str()); });
   EXPECT_EQ(e.file(), FirstImage());
   EXPECT_TRUE(Contains(e.what(), "cannot decode image")) << e.what();
+  // Not an image format at all (here a DICOM header, whose decoder aborts on bad input): refused
+  // before any decoder sees it.
+  std::ofstream(FirstImage(), std::ios::trunc | std::ios::binary)
+      << std::string(128, '\0') << "DICM" << std::string(64, '\x01');
+  e = CaptureError([&] { ReadEuroc(dir_.str()); });
+  EXPECT_EQ(e.file(), FirstImage());
+  EXPECT_TRUE(Contains(e.what(), "not a PNG, JPEG, BMP, TIFF, PNM or WebP image")) << e.what();
 }
 
 TEST_F(CatalogueEuroc, SixteenBitAndColourImagesAreReadAsGrey) {

@@ -28,7 +28,7 @@ status=0
   status=$?
 cat "$work/vio.log"
 [[ $status -eq 0 ]] || { echo "vio_bad_frames: exit $status" >&2; exit 1; }
-grep -q "frame skipped: $corrupt: cannot decode image" "$work/vio.log" ||
+grep -q "frame skipped: $corrupt: not a PNG" "$work/vio.log" ||
   { echo "vio_bad_frames: no warning naming $corrupt" >&2; exit 1; }
 grep -q "frame skipped: .*$(basename "$small")" "$work/vio.log" ||
   { echo "vio_bad_frames: no warning naming $small" >&2; exit 1; }
