@@ -11,23 +11,28 @@
 #include "mdevio/datasets/m3ed_reader.h"
 
 namespace mdevio::datasets {
-namespace {
-
-// cv::imread picks its decoder by the file's content, not its name, and some of Debian's
-// decoders abort the process on malformed input (GDCM asserts on a broken DICOM file: found by
-// fuzz_png_depth). Only the formats datasets use get through.
-bool HasKnownImageSignature(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char b[12] = {};
-  in.read(b, sizeof(b));
-  const std::streamsize n = in.gcount();
-  auto starts = [&](const char* sig, std::streamsize len) {
+bool HasKnownImageSignature(const unsigned char* data, std::size_t size) {
+  // cv::imread / cv::imdecode pick their decoder by content, not by name, and some of Debian's
+  // decoders abort the process on malformed input (GDCM asserts on a broken DICOM file: found
+  // by fuzz_png_depth). Only the formats datasets use get through.
+  const char* b = reinterpret_cast<const char*>(data);
+  const std::size_t n = size;
+  auto starts = [&](const char* sig, std::size_t len) {
     return n >= len && std::equal(sig, sig + len, b);
   };
   return starts("\x89PNG\r\n\x1a\n", 8) || starts("\xff\xd8\xff", 3) ||  // PNG, JPEG
          starts("BM", 2) || starts("II*\0", 4) || starts("MM\0*", 4) ||         // BMP, TIFF
          (n >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') ||                 // PNM
          (starts("RIFF", 4) && n >= 12 && std::equal(b + 8, b + 12, "WEBP"));     // WebP
+}
+
+namespace {
+
+bool FileHasKnownImageSignature(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[12] = {};
+  in.read(reinterpret_cast<char*>(b), sizeof(b));
+  return HasKnownImageSignature(b, static_cast<std::size_t>(in.gcount()));
 }
 
 }  // namespace
@@ -48,7 +53,7 @@ cv::Mat LoadImage(const std::string& path, int expected_width, int expected_heig
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw DatasetError(path, 0, "", "image file does not exist");
-  if (!HasKnownImageSignature(path))
+  if (!FileHasKnownImageSignature(path))
     throw DatasetError(path, 0, "",
                        "not a PNG, JPEG, BMP, TIFF, PNM or WebP image (by its first bytes)");
   int flags = cv::IMREAD_GRAYSCALE;

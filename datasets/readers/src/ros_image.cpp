@@ -1,5 +1,7 @@
 #include "mdevio/datasets/ros_image.h"
 
+#include "mdevio/datasets/image_io.h"
+
 #include <cstdio>
 #include <cstring>
 #include <vector>
@@ -80,6 +82,9 @@ cv::Mat DecodeRosCompressedImage(const std::string& format, const uint8_t* data,
               "image topic must hold camera images");
   if (data == nullptr || size == 0) Fail(ref, "CompressedImage has no data (format '" + format +
                                               "')");
+  if (!HasKnownImageSignature(data, size))
+    Fail(ref, "CompressedImage data is not a PNG, JPEG, BMP, TIFF, PNM or WebP image (format '" +
+                  format + "')");
   const cv::Mat buf(1, static_cast<int>(size), CV_8UC1, const_cast<uint8_t*>(data));
   const int flags = color == ImageColor::kGray    ? cv::IMREAD_GRAYSCALE
                     : color == ImageColor::kColor ? cv::IMREAD_COLOR

@@ -19,6 +19,10 @@ enum class ImageColor {
 
 // Throws DatasetError if the file is missing, cannot be decoded, or is not
 // expected_width x expected_height (a check is skipped when the expected value is <= 0).
+// True when the bytes start like a PNG, JPEG, BMP, TIFF, PNM or WebP file: what LoadImage and
+// the ROS image decoding let through to OpenCV (whose other decoders may abort on bad input).
+bool HasKnownImageSignature(const unsigned char* data, std::size_t size);
+
 cv::Mat LoadImage(const std::string& path, int expected_width, int expected_height,
                   ImageColor color = ImageColor::kGray);
 
