@@ -15,8 +15,7 @@
 namespace mdevio::vio {
 namespace {
 
-std::vector<double> SplitNumbers(const std::string& arg, const std::string& value, size_t min_n,
-                                 size_t max_n) {
+std::vector<double> SplitNumbers(const std::string& arg, const std::string& value) {
   std::vector<double> out;
   std::stringstream ss(value);
   std::string item;
@@ -32,10 +31,6 @@ std::vector<double> SplitNumbers(const std::string& arg, const std::string& valu
       throw std::invalid_argument("--fault " + arg + ": '" + item + "' is not a finite number");
     out.push_back(v);
   }
-  if (out.size() < min_n || out.size() > max_n)
-    throw std::invalid_argument("--fault " + arg + ": expected " + std::to_string(min_n) +
-                                (max_n > min_n ? "-" + std::to_string(max_n) : "") +
-                                " ':'-separated values");
   return out;
 }
 
@@ -130,7 +125,7 @@ FaultSpec ParseFaults(const std::vector<std::string>& args) {
     if (value.empty() && !optional_p)
       throw std::invalid_argument("--fault " + arg + ": needs a value (" + name + "=...)");
     const std::vector<double> v =
-        value.empty() ? std::vector<double>{1.0} : SplitNumbers(arg, value, 1, 3);
+        value.empty() ? std::vector<double>{1.0} : SplitNumbers(arg, value);
     auto need = [&](size_t lo, size_t hi) {
       if (v.size() < lo || v.size() > hi)
         throw std::invalid_argument("--fault " + arg + ": expected " + std::to_string(lo) +
@@ -247,16 +242,16 @@ FaultCounts ApplyFaults(const FaultSpec& spec, uint64_t seed, VioInput* input) {
   input->frame_t_ns = std::move(stamps);
   auto image = input->image;
   auto depth_gt = input->depth_gt;
+  // A horizontal-diagonal streak, as a fast pan leaves it.
   const int len = spec.blur_length_px;
-  input->image = [image, kept, is_black, is_blurred, len](size_t k) {
+  cv::Mat kernel = cv::Mat::zeros(len, len, CV_32F);
+  cv::line(kernel, cv::Point(0, len / 3), cv::Point(len - 1, len - 1 - len / 3), cv::Scalar(1.0),
+           1, cv::LINE_AA);
+  kernel /= cv::sum(kernel)[0];
+  input->image = [image, kept, is_black, is_blurred, kernel](size_t k) {
     cv::Mat im = image(kept.at(k));
     if (is_black[k]) return cv::Mat(im.size(), im.type(), cv::Scalar::all(0));
     if (is_blurred[k]) {
-      // A horizontal-diagonal streak, as a fast pan leaves it.
-      cv::Mat kernel = cv::Mat::zeros(len, len, CV_32F);
-      cv::line(kernel, cv::Point(0, len / 3), cv::Point(len - 1, len - 1 - len / 3),
-               cv::Scalar(1.0), 1, cv::LINE_AA);
-      kernel /= cv::sum(kernel)[0];
       cv::Mat out;
       cv::filter2D(im, out, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
       return out;
