@@ -1023,7 +1023,7 @@ void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) 
     const Eigen::Isometry3d T_cj_ca = poses.at(j.frame_id).inverse() * poses.at(a.frame_id);
     if (!(depth::MdiReprojectionErrorPx(a.point, lambda, T_cj_ca, j.point,
                                         options_.focal_length_px, min_depth) < d.tau_px))
-      continue;  // eq. 4
+      continue;  // eq. 3
     feat.inv_depth[0] = lambda;
     feat.has_depth = true;
     feat.depth_from_mde = true;
@@ -1076,7 +1076,7 @@ void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
       }
       feat.depth_residual = problem_->AddResidualBlock(
           new DepthPriorFactor(a.mde, s, t, d.w_D, w_eff), depth_huber_.get(),
-          feat.inv_depth);  // eq. 6
+          feat.inv_depth);  // eq. 5
       ++out->depth_priors;
     }
   }
@@ -1114,7 +1114,7 @@ void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
       ordinal_residuals_.push_back(OrdinalResidual{
           p.near_id, p.far_id,
           problem_->AddResidualBlock(new OrdinalHingeFactor(hp), nullptr, near.inv_depth,
-                                     far.inv_depth)});  // eq. 7
+                                     far.inv_depth)});  // eq. 6
       ++out->ordinal_priors;
     }
   }

@@ -181,7 +181,7 @@ AffineFit AffineAlignment::Update(const std::vector<DepthCorrespondence>& c) {
     t_ = fit.t;
     valid_ = true;
   } else {
-    s_ = (1.0 - options_.alpha) * s_ + options_.alpha * fit.s;  // eq. 5
+    s_ = (1.0 - options_.alpha) * s_ + options_.alpha * fit.s;  // eq. 4
     t_ = (1.0 - options_.alpha) * t_ + options_.alpha * fit.t;
   }
   ++num_updates_;

@@ -1,4 +1,4 @@
-// MDI's acceptance test (paper eq. 4) against hand-computed geometry.
+// MDI's acceptance test (paper eq. 3) against hand-computed geometry.
 #include <cmath>
 
 #include <gtest/gtest.h>

@@ -5,7 +5,7 @@
 // window; RANSAC on 2-point samples keeps only s > 0 hypotheses and scores by relative inlier
 // count; the inliers get a closed-form least-squares fit (unweighted: a triangulated inverse
 // depth has about the same absolute error at any depth); the fit updates the state by an EMA
-// (eq. 5). A fit is refused, with the reason, when there are too few correspondences or inliers,
+// (eq. 4). A fit is refused, with the reason, when there are too few correspondences or inliers,
 // s <= 0, or the network's values do not order the features as the geometry does (a map
 // unrelated to the scene still fits s ~ 0, t ~ mean; the rank-correlation test catches it).
 //

@@ -29,7 +29,7 @@ struct AffineAlignmentOptions {
   // inverse depths: 2 rejects about 98 % of maps unrelated to the scene (one-sided p 0.023) and
   // 0-5 % of the simulated networks' fits on textured sequences (docs/reliability.md).
   double min_rank_correlation_z = 2.0;
-  double alpha = 0.2;                // EMA smoothing of (s, t), eq. 5: s_k = (1-alpha) s_k-1 + alpha s
+  double alpha = 0.2;                // EMA smoothing of (s, t), eq. 4: s_k = (1-alpha) s_k-1 + alpha s
   uint64_t seed = 7;                 // RANSAC's sampler (runs repeat bit for bit)
 
   void Validate() const;  // throws std::invalid_argument naming the field
@@ -38,8 +38,8 @@ struct AffineAlignmentOptions {
 struct DepthPriorOptions {
   // Variant switches.
   bool mdi = false;              // MDE-assisted depth initialization (3.4)
-  bool depth_residuals = false;  // r_D for gated features (3.5, eq. 6)
-  bool ordinal = false;          // pair-wise ordinal hinge r_O (3.6, eq. 7)
+  bool depth_residuals = false;  // r_D for gated features (3.5, eq. 5)
+  bool ordinal = false;          // pair-wise ordinal hinge r_O (3.6, eq. 6)
 
   AffineAlignmentOptions alignment;
 
@@ -72,7 +72,7 @@ struct DepthPriorOptions {
   bool complement_geometry = true;
 
   // MDI: a feature without depth takes lambda = s * max(d in 5x5) + t when its reprojection
-  // error into its newest other observation is below tau_px (eq. 4).
+  // error into its newest other observation is below tau_px (eq. 3).
   double tau_px = 3.0;
 
   // Ordinal pairs: pixel distance < tau_dist_px, margin |d_i - d_j| > eta max(d_i, d_j), sign
