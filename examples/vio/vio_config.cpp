@@ -1,5 +1,6 @@
 #include "vio_config.h"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -69,6 +70,12 @@ std::vector<double> Matrix(const YAML::Node& n, const std::string& file, const s
   return out;
 }
 
+// "dir/" of "dir/file.yaml"; "" for a file in the working directory.
+std::string FolderOf(const std::string& file) {
+  const size_t slash = file.find_last_of('/');
+  return slash == std::string::npos ? std::string() : file.substr(0, slash + 1);
+}
+
 std::string Text(const YAML::Node& n, const std::string& file, const std::string& key) {
   if (!n.IsScalar()) ConfigError(file, key, "must be a string");
   return n.as<std::string>();
@@ -107,6 +114,16 @@ bool IsIgnoredVinsKey(const std::string& key) {
   return false;
 }
 
+// Keys that only act when the variant uses depth maps (docs/configuration.md, "Monocular depth").
+bool IsDepthKey(const std::string& key) {
+  for (const char* prefix : {"depth_", "onnx_", "alignment_", "ordinal_"})
+    if (key.rfind(prefix, 0) == 0) return true;
+  for (const char* k : {"variance_gate", "sigma2_thresh", "gate_gamma", "mdi_tau",
+                        "max_ordinal_pairs"})
+    if (key == k) return true;
+  return false;
+}
+
 // The camera keys as read; interpreted once the whole file (and cam0_calib) is read, because
 // projection_parameters means different things for PINHOLE and KANNALA_BRANDT.
 struct CameraKeys {
@@ -121,14 +138,17 @@ struct CameraKeys {
 bool ReadCameraKey(const std::string& key, const YAML::Node& v, const std::string& file,
                    CameraKeys* k) {
   if (key == "model_type") {
-    const std::string m = Text(v, file, key);
-    if (m == "PINHOLE" || m == "pinhole" || m == "radtan") k->model = "radtan";
-    else if (m == "KANNALA_BRANDT" || m == "equidistant") k->model = "equidistant";
-    else if (m == "MEI")
+    // Case-insensitive, as VINS-Mono's camera factory reads it.
+    const std::string given = Text(v, file, key);
+    std::string m = given;
+    for (char& ch : m) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (m == "pinhole" || m == "radtan") k->model = "radtan";
+    else if (m == "kannala_brandt" || m == "equidistant") k->model = "equidistant";
+    else if (m == "mei")
       ConfigError(file, key, "MEI (unified omnidirectional) is not supported; calibrate the "
                              "camera as PINHOLE or KANNALA_BRANDT (for VINS-Fusion's EuRoC files "
                              "point cam0_calib at cam0_pinhole.yaml)");
-    else ConfigError(file, key, "must be PINHOLE or KANNALA_BRANDT (got '" + m + "')");
+    else ConfigError(file, key, "must be PINHOLE or KANNALA_BRANDT (got '" + given + "')");
     k->model_file = file;
   } else if (key == "image_width") {
     k->width = Integer(v, file, key, 1);
@@ -302,6 +322,7 @@ VioConfig LoadVioConfig(const std::string& file) {
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
+    if (IsDepthKey(key)) c.depth_keys.push_back(key);
     if (IsIgnoredVinsKey(key)) {
       c.ignored_keys.push_back(key);
     } else if (ReadCameraKey(key, v, file, &cam_keys)) {
@@ -405,7 +426,7 @@ VioConfig LoadVioConfig(const std::string& file) {
     } else if (key == "window_size") {  // VINS-Mono: compile-time WINDOW_SIZE
       e.window_size = Integer(v, file, key, 2);
     } else if (key == "linear_solver") {
-      e.linear_solver = v.as<std::string>();
+      e.linear_solver = Text(v, file, key);
       if (e.linear_solver != "DENSE_SCHUR" && e.linear_solver != "SPARSE_SCHUR")
         ConfigError(file, key, "must be DENSE_SCHUR or SPARSE_SCHUR");
     } else if (key == "num_threads") {
@@ -467,6 +488,7 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.depth.queue_capacity = Integer(v, file, key, 1);
     } else if (key == "depth_folder") {
       c.depth.folder = Text(v, file, key);
+      c.depth.config_dir = FolderOf(file);
     } else if (key == "depth_kind") {
       c.depth.kind = OneOf(v, file, key, {"inverse", "metric"});
     } else if (key == "depth_png16_scale") {
@@ -475,6 +497,7 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.depth.max_time_difference_s = Positive(v, file, key);
     } else if (key == "onnx_model") {
       c.depth.onnx_model = Text(v, file, key);
+      c.depth.config_dir = FolderOf(file);
     } else if (key == "onnx_input_side") {
       c.depth.onnx_input_side = Integer(v, file, key, 14);
       if (c.depth.onnx_input_side % 14 != 0) ConfigError(file, key, "must be a multiple of 14");

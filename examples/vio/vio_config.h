@@ -49,6 +49,10 @@ struct DepthSourceConfig {
   double png16_scale = 0.001;    // files: 16-bit PNG value = raw * scale
   double max_time_difference_s = 0.001;  // files: stamp match tolerance
   std::string onnx_model;        // onnx: model file
+  // Folder of the configuration file that gave depth_folder / onnx_model ("" = working
+  // directory): relative paths are looked up there (after the sequence folder for depth_folder),
+  // then in the working directory.
+  std::string config_dir;
   int onnx_input_side = 518;     // onnx: shorter input side, a multiple of 14
 };
 
@@ -116,6 +120,9 @@ struct VioConfig {
   // Keys of VINS-Mono / VINS-Fusion files that have no effect here (image1_topic, output paths, loop
   // closure, visualization, ...), in file order; the program prints them on one warning line.
   std::vector<std::string> ignored_keys;
+  // The depth keys given (depth source, worker, alignment, gate, MDI, r_D, r_O settings), in
+  // file order: the program warns when the variant uses no depth, so they would have no effect.
+  std::vector<std::string> depth_keys;
   backend::EstimatorOptions estimator;
   backend::InitializerOptions init;
   KltTrackerOptions tracker;

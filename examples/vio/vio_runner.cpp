@@ -136,10 +136,19 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
       throw std::runtime_error(config_path + ": depth_source files needs the key 'depth_folder'");
     FileDepthProviderOptions fo;
     fo.folder = d.folder;
-    // A relative folder is looked up in the sequence first (e.g. mav0/depth_stable).
-    if (!d.folder.empty() && d.folder[0] != '/' && !sequence_root.empty()) {
-      const std::string in_seq = sequence_root + "/" + d.folder;
-      if (cv::utils::fs::isDirectory(in_seq)) fo.folder = in_seq;
+    // A relative folder is looked up in the sequence first (e.g. mav0/depth_stable), then next
+    // to the configuration file, then in the working directory.
+    if (d.folder[0] != '/') {
+      const std::string in_seq = sequence_root.empty() ? "" : sequence_root + "/" + d.folder;
+      const std::string in_cfg = d.config_dir + d.folder;
+      if (!in_seq.empty() && cv::utils::fs::isDirectory(in_seq)) fo.folder = in_seq;
+      else if (!d.config_dir.empty() && cv::utils::fs::isDirectory(in_cfg)) fo.folder = in_cfg;
+      else if (!cv::utils::fs::isDirectory(d.folder))
+        throw std::runtime_error(config_path + ": depth_folder '" + d.folder +
+                                 "' is not a folder (looked in " +
+                                 (in_seq.empty() ? std::string() : in_seq + ", ") +
+                                 (d.config_dir.empty() ? std::string() : in_cfg + ", ") +
+                                 "and the working directory)");
     }
     // A EuRoC-style sensor folder (data.csv + data/) holds its maps in data/.
     if (cv::utils::fs::isDirectory(fo.folder + "/data")) fo.folder += "/data";
@@ -156,6 +165,10 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
   oo.model_path = d.onnx_model;
   if (oo.model_path.empty())
     throw std::runtime_error(config_path + ": depth_source onnx needs the key 'onnx_model'");
+  // A relative model path: next to the configuration file first, then the working directory.
+  if (oo.model_path[0] != '/' && !d.config_dir.empty() &&
+      cv::utils::fs::exists(d.config_dir + oo.model_path))
+    oo.model_path = d.config_dir + oo.model_path;
   oo.input_side = d.onnx_input_side;
   oo.output_kind = KindOf(d.kind);
   return std::make_unique<OnnxDepthProvider>(oo);
@@ -240,6 +253,12 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
         throw std::runtime_error(std::string("variant ") + VariantName(cfg.variant) +
                                  " needs depth maps: set depth_source (files or onnx)");
       cfg.depth.source = "sim_stable";
+    }
+    if (!needs_depth && !cfg.depth_keys.empty()) {
+      std::string keys;
+      for (const std::string& k : cfg.depth_keys) keys += (keys.empty() ? "" : ", ") + k;
+      std::printf("warning: %s: variant %s uses no depth maps, so these keys have no effect: %s\n",
+                  config_path.c_str(), VariantName(cfg.variant), keys.c_str());
     }
     const mdevio::vio::FaultSpec faults = mdevio::vio::ParseFaults(fault_args);
     mdevio::vio::VioInput input;

@@ -56,3 +56,10 @@ add_test(NAME reliability_endurance_short
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/endurance_short.sh $<TARGET_FILE:mdevio_vio>
                  ${CMAKE_CURRENT_BINARY_DIR}/endurance 60 5)
 set_tests_properties(reliability_endurance_short PROPERTIES LABELS e2e TIMEOUT 900)
+
+# Relative depth paths: next to the configuration file, and an error naming the places tried.
+add_test(NAME reliability_depth_paths
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_depth_paths.sh
+                 $<TARGET_FILE:mdevio_simulate> $<TARGET_FILE:mdevio_vio>
+                 ${CMAKE_CURRENT_BINARY_DIR}/depth_paths)
+set_tests_properties(reliability_depth_paths PROPERTIES LABELS e2e TIMEOUT 600)
