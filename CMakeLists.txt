@@ -15,17 +15,16 @@ option(MDEVIO_BUILD_EXAMPLES "Build the example programs" ON)
 # Sanitizer build (CI): "thread" or "address,undefined"; empty = none.
 set(MDEVIO_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...)")
 if(MDEVIO_SANITIZE)
-  add_compile_options(-fsanitize=${MDEVIO_SANITIZE} -fno-omit-frame-pointer -g)
+  # Debug info comes from the build type (the sanitizer scripts choose it).
+  add_compile_options(-fsanitize=${MDEVIO_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${MDEVIO_SANITIZE})
 endif()
-# libFuzzer targets tests/fuzz/fuzz_* (clang only; scripts/run_fuzz.sh): everything is built with
-# libFuzzer's coverage instrumentation, the fuzz executables link its main.
+# libFuzzer targets tests/fuzz/fuzz_* (clang only; scripts/run_fuzz.sh): the parsers they fuzz
+# get libFuzzer's coverage instrumentation (tests/fuzz/CMakeLists.txt), the fuzz executables link
+# its main; the rest of the build (estimator, factors) is not instrumented.
 option(MDEVIO_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
-if(MDEVIO_BUILD_FUZZERS)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "MDEVIO_BUILD_FUZZERS needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+if(MDEVIO_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "MDEVIO_BUILD_FUZZERS needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

@@ -84,6 +84,8 @@ class Node {
   Node(ros::NodeHandle& nh, ros::NodeHandle& pnh, const mdevio::vio::VioConfig& config,
        const std::string& config_path)
       : stream_(config, config_path), name_(ros::this_node::getName()) {
+    camera_width_ = config.camera->width;  // VioStream checked the calibration is given
+    camera_height_ = config.camera->height;
     image_topic_ = config.image_topic.value_or("/cam0/image_raw");
     imu_topic_ = config.imu_topic.value_or("/imu0");
     const bool compressed = image_topic_.size() > 11 &&
@@ -120,10 +122,12 @@ class Node {
     std::printf(
         "%s: %d frames to the estimator, %d poses published, %d frames before the first "
         "IMU sample, %zu waiting for IMU at shutdown; dropped (stamp not after the "
-        "previous one): %d images, %d IMU messages; %d images undecodable\n",
+        "previous one, or not finite): %d images, %d IMU messages; %d images undecodable, %d "
+        "of another size than the calibration's\n",
         name_.c_str(), stream_.frames_to_estimator(), published_,
-        stream_.frames_skipped_before_imu(), stream_.waiting_frames(), dropped_images_,
-        dropped_imu_, bad_images_);
+        stream_.frames_skipped_before_imu(), stream_.waiting_frames(),
+        dropped_images_ - stream_.frames_of_wrong_size(), dropped_imu_, bad_images_,
+        stream_.frames_of_wrong_size());
     std::fflush(stdout);
   }
 
@@ -194,7 +198,15 @@ class Node {
       ROS_ERROR_THROTTLE(5.0, "%s", e.what());
       return;
     }
-    if (!stream_.AddImage(ref.stamp_ns, gray)) ++dropped_images_;
+    if (!stream_.AddImage(ref.stamp_ns, gray)) {
+      ++dropped_images_;
+      if (stream_.frames_of_wrong_size() > wrong_size_warned_) {
+        wrong_size_warned_ = stream_.frames_of_wrong_size();
+        ROS_WARN_THROTTLE(5.0, "%s: image %dx%d dropped: the calibration is %dx%d (%d so far)",
+                          name_.c_str(), gray.cols, gray.rows, camera_width_, camera_height_,
+                          wrong_size_warned_);
+      }
+    }
   }
 
   void Publish(const VioStreamOutput& o) {
@@ -248,6 +260,7 @@ class Node {
   std::thread worker_;
   size_t image_index_ = 0;
   int published_ = 0, dropped_images_ = 0, dropped_imu_ = 0, bad_images_ = 0;
+  int wrong_size_warned_ = 0, camera_width_ = 0, camera_height_ = 0;
 };
 
 }  // namespace

@@ -45,6 +45,12 @@ bool VioStream::AddImu(const ImuSample& s) {
 
 bool VioStream::AddImage(int64_t t_ns, const cv::Mat& image) {
   if (t_ns <= last_frame_t_ || image.empty()) return false;
+  // A frame of another size cannot be tracked against the calibration: dropped and counted,
+  // as mdevio_vio skips such a frame in a dataset folder, instead of stopping the stream.
+  if (image.cols != config_.camera->width || image.rows != config_.camera->height) {
+    ++wrong_size_;
+    return false;
+  }
   last_frame_t_ = t_ns;
   frames_.emplace_back(t_ns, image);
   return true;
@@ -59,6 +65,18 @@ void VioStream::Start() {
   eo_.Validate();
   cv::setNumThreads(eo_.num_threads);
   estimator_ = std::make_unique<backend::SlidingWindowEstimator>(eo_, config_.init);
+}
+
+// Samples before the one the next gyro integration starts from are no longer needed; they are
+// erased in chunks, so a stream of any length holds about a chunk plus the unprocessed samples.
+void VioStream::TrimImu() {
+  constexpr size_t kChunk = 256;  // 1.3 s at 200 Hz
+  if (imu_next_ == 0 || gyro_from_ < 1) return;
+  const size_t used = std::min(gyro_from_ - 1, imu_next_ - 1);
+  if (used < kChunk) return;
+  imu_.erase(imu_.begin(), imu_.begin() + static_cast<std::ptrdiff_t>(used));
+  imu_next_ -= used;
+  gyro_from_ -= used;
 }
 
 std::vector<VioStreamOutput> VioStream::Process(bool end_of_stream) {
@@ -113,6 +131,7 @@ std::vector<VioStreamOutput> VioStream::Process(bool end_of_stream) {
     o.failure_reason = out.failure_reason;
     o.features = static_cast<int>(ff.features.size());
     outputs.push_back(o);
+    TrimImu();
   }
   return outputs;
 }

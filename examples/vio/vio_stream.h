@@ -52,7 +52,9 @@ class VioStream {
   VioStream(const VioStream&) = delete;
   VioStream& operator=(const VioStream&) = delete;
 
-  // Returns false (and drops the sample or image) when it is not after the previous one.
+  // Returns false (and drops the sample or image) when it is not after the previous one, is
+  // not finite (IMU), or is empty or of another size than the calibration's (image; counted in
+  // frames_of_wrong_size()).
   bool AddImu(const ImuSample& sample);
   bool AddImage(int64_t t_ns, const cv::Mat& image);
 
@@ -63,10 +65,14 @@ class VioStream {
   size_t waiting_frames() const { return frames_.size(); }
   int frames_skipped_before_imu() const { return skipped_before_imu_; }
   int frames_to_estimator() const { return frames_done_; }
+  int frames_of_wrong_size() const { return wrong_size_; }
+  // IMU samples held (the processed ones are erased as the stream goes on).
+  size_t buffered_imu() const { return imu_.size(); }
   const std::string& noise_line() const { return noise_line_; }
 
  private:
   void Start();
+  void TrimImu();
 
   VioConfig config_;
   std::string config_path_;
@@ -76,11 +82,11 @@ class VioStream {
   backend::EstimatorOptions eo_;
   std::unique_ptr<PublishRateGate> gate_;
   std::string noise_line_;
-  std::vector<ImuSample> imu_;  // every sample (the gyro integration indexes into it)
+  std::vector<ImuSample> imu_;  // from the last one still needed (the gyro integration indexes it)
   size_t imu_next_ = 0, gyro_from_ = 1;
   std::deque<std::pair<int64_t, cv::Mat>> frames_;
   int64_t last_frame_t_ = -1, t_prev_imu_ = -1;
-  int skipped_before_imu_ = 0, frames_done_ = 0;
+  int skipped_before_imu_ = 0, frames_done_ = 0, wrong_size_ = 0;
 };
 
 }  // namespace mdevio::vio

@@ -46,13 +46,25 @@ thread_local long g_allocations = 0;
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #endif
+// Every form is replaced (plain, array, nothrow), so that whatever the library allocates with one
+// (std::stable_sort's buffer uses the nothrow form) is freed by the matching one here.
 void* operator new(std::size_t n) {
   if (g_count_allocations) ++g_allocations;
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  if (g_count_allocations) ++g_allocations;
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace mdevio {
 namespace {
@@ -800,7 +812,8 @@ DenseReference ComputeReference(const WindowProblem& p) {
   // Touched blocks only: marginalized, then kept, each in declaration order.
   std::vector<double*> order;
   for (int pass = 0; pass < 2; ++pass)
-    for (const auto& [values, chart] : p.declared) {
+    for (const auto& declared : p.declared) {
+      double* const values = declared.first;  // a named copy: lambdas cannot capture bindings
       const bool m = std::find(p.marginalized.begin(), p.marginalized.end(), values) !=
                      p.marginalized.end();
       const bool touched = std::any_of(p.residuals.begin(), p.residuals.end(), [&](const auto& r) {

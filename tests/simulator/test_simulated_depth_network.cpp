@@ -501,7 +501,8 @@ TEST(SimulatedDepthNetwork, BadInputThrowsWithAClearMessage) {
       {with([](auto& m) { m.temporal_correlation_frames = 0; }), "temporal_correlation_frames"},
   };
   for (const auto& [model, field] : bad) {
-    ExpectInvalid([&] { SimulatedDepthNetwork(model, 1); }, field);
+    const DepthNetworkModel& m = model;  // lambdas cannot capture structured bindings (C++17)
+    ExpectInvalid([&m] { SimulatedDepthNetwork(m, 1); }, field);
   }
   // The correlation time means nothing for a flicker model, so it is not checked there.
   DepthNetworkModel flicker = FlickerModel();

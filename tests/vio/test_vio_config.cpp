@@ -332,6 +332,19 @@ save_image: 1
   EXPECT_TRUE(c.image_topic.has_value());  // image0_topic
 }
 
+// VINS-Mono's camera factory compares the model name without regard to case.
+TEST(VioConfig, ModelTypeIsCaseInsensitive) {
+  test::TempDir dir;
+  const std::string proj = "\nimage_width: 640\nimage_height: 480\n"
+      "projection_parameters: {fx: 400, fy: 401, cx: 320, cy: 240}\n";
+  EXPECT_EQ(LoadVioConfig(Write(dir, "model_type: Pinhole" + proj)).camera->model, "radtan");
+  const std::string kb = "\nimage_width: 640\nimage_height: 480\n"
+      "projection_parameters: {k2: 0, k3: 0, k4: 0, k5: 0, mu: 280, mv: 281, u0: 320, v0: 240}\n";
+  EXPECT_EQ(LoadVioConfig(Write(dir, "model_type: kannala_brandt" + kb)).camera->model,
+            "equidistant");
+  ExpectError("model_type: mei\n", "'model_type': MEI");
+}
+
 TEST(VioConfig, KannalaBrandtProjectionParameters) {
   test::TempDir dir;
   const VioConfig c = LoadVioConfig(Write(dir, R"(model_type: KANNALA_BRANDT
@@ -501,6 +514,7 @@ TEST(VioConfig, BadFilesAndValuesNameTheFileAndKey) {
   ExpectError("bridge_velocity_sigma: 0\n", "'bridge_velocity_sigma'");
   ExpectError("bridge_velocity_sigma_growth: -1\n", "'bridge_velocity_sigma_growth'");
   ExpectError("linear_solver: CHOLESKY\n", "'linear_solver'");
+  ExpectError("linear_solver: [DENSE_SCHUR]\n", "'linear_solver': must be a string");
   ExpectError("model_type: FISHEYE\n", "'model_type'");
   ExpectError("extrinsicRotation: {data: [1, 0, 0, 0, 1, 0, 0, 0, 2]}\n"
               "extrinsicTranslation: {data: [0, 0, 0]}\n",

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "camera_from_calibration.h"
 #include "vio_config.h"
@@ -67,6 +68,8 @@ std::vector<VioStreamOutput> RunStream(int64_t imu_lead_ns) {
   while (i < d.input.imu_samples.size()) s.AddImu(d.input.imu_samples[i++]);
   take(s.Process(true));
   EXPECT_EQ(s.waiting_frames(), 0u);
+  // The processed IMU is erased as the stream goes on (a live node runs for hours).
+  EXPECT_LT(s.buffered_imu(), d.input.imu_samples.size() / 2);
   return out;
 }
 
@@ -104,6 +107,22 @@ TEST(VioStream, AFrameWaitsForItsImuAndOutOfOrderMessagesAreDropped) {
     if (m.t_ns > d.input.frame_t_ns[0]) s.AddImu(m);
   EXPECT_EQ(s.Process().size(), 1u);
   EXPECT_EQ(s.waiting_frames(), 0u);
+}
+
+// A frame of another size than the calibration's is dropped and counted; the stream goes on.
+TEST(VioStream, AFrameOfTheWrongSizeIsDroppedAndCounted) {
+  const Fixture& d = Data();
+  VioStream s(d.config, "sim_default.yaml");
+  for (const ImuSample& m : d.input.imu_samples) s.AddImu(m);
+  const cv::Mat image = d.input.image(0);
+  cv::Mat half;
+  cv::resize(image, half, cv::Size(image.cols / 2, image.rows / 2));
+  EXPECT_FALSE(s.AddImage(d.input.frame_t_ns[0], half));
+  EXPECT_EQ(s.frames_of_wrong_size(), 1);
+  EXPECT_EQ(s.waiting_frames(), 0u);
+  EXPECT_TRUE(s.AddImage(d.input.frame_t_ns[1], d.input.image(1)));
+  EXPECT_EQ(s.Process().size(), 1u);
+  EXPECT_EQ(s.frames_of_wrong_size(), 1);
 }
 
 TEST(VioStream, NeedsTheCalibrationInTheConfigurationAndNoDepthVariant) {

@@ -550,6 +550,9 @@ class Marginalizer {
     // 1. D_i = L_i L_iᵀ; W = L⁻¹ C and w = L⁻¹ b_d row block by row block, and
     //    F = D⁻¹ E (E = C's R columns) for the check.
     Eigen::MatrixXd W(n_d, n_g), F(n_d, n_r), F_scaled(n_d, n_r);  // F_scaled = D^-½ F
+    // Without R blocks F has no columns and its null data must not be offset (a row block of
+    // an empty matrix is pointer arithmetic on null, which UBSan reports).
+    const bool has_r = n_r > 0;
     Eigen::VectorXd w(n_d);
     double h_norm2 = 0.0, d_inv_norm2 = 0.0;  // ‖H_mm‖²_F, ‖D⁻¹‖²_F
     int zero_dims = 0;
@@ -562,8 +565,8 @@ class Marginalizer {
         // No residual informs this block (an exact zero eigenvalue; H is PSD,
         // so its rows in C are zero too): it drops out, as in the dense path.
         W.middleRows(o, t).setZero();
-        F.middleRows(o, t).setZero();
-        F_scaled.middleRows(o, t).setZero();
+        if (has_r) F.middleRows(o, t).setZero();
+        if (has_r) F_scaled.middleRows(o, t).setZero();
         w.segment(o, t).setZero();
         zero_dims += t;
         continue;
@@ -574,8 +577,8 @@ class Marginalizer {
         const double l = std::sqrt(d);
         W.row(o) = sys.C.row(o) / l;
         w[o] = sys.b_d[o] / l;
-        F.row(o) = sys.C.row(o).head(n_r) / d;
-        F_scaled.row(o) = F.row(o) / l;
+        if (has_r) F.row(o) = sys.C.row(o).head(n_r) / d;
+        if (has_r) F_scaled.row(o) = F.row(o) / l;
         d_inv_norm2 += 1.0 / (d * d);
       } else {
         const Eigen::LLT<Eigen::MatrixXd> llt(Di);
@@ -583,8 +586,8 @@ class Marginalizer {
         const Eigen::MatrixXd Di_inv = llt.solve(Eigen::MatrixXd::Identity(t, t));
         W.middleRows(o, t) = llt.matrixL().solve(sys.C.middleRows(o, t));
         w.segment(o, t) = llt.matrixL().solve(sys.b_d.segment(o, t));
-        F.middleRows(o, t) = Di_inv * sys.C.middleRows(o, t).leftCols(n_r);
-        F_scaled.middleRows(o, t) = llt.matrixU().solve(F.middleRows(o, t));
+        if (has_r) F.middleRows(o, t) = Di_inv * sys.C.middleRows(o, t).leftCols(n_r);
+        if (has_r) F_scaled.middleRows(o, t) = llt.matrixU().solve(F.middleRows(o, t));
         d_inv_norm2 += Di_inv.squaredNorm();
       }
     }
