@@ -2,7 +2,7 @@
 """Baseline against VINS-Mono on the same sequences and seeds (docs/vins_mono_peer.md).
 
 Reads a batch folder of scripts/batch.py (runs/SEQ/sS/baseline/{traj,gt}.txt) and a suite folder
-of scripts/vins_mono_peer.sh (SEQ_sS/{traj,gt}.txt) and writes a Markdown table: per sequence the
+of scripts/vins_mono_peer.sh (SEQ_sS/{traj,gt}.txt; finished runs only) and writes a Markdown table: per sequence the
 median Sim(3) ATE of each over the seeds both have, for the whole run and for the poses from
 --skip seconds after the first ground-truth pose on (both trajectories cut at the same time, so
 that the seconds after initialization weigh the same for both). X: no evaluable estimate or ATE
@@ -74,7 +74,9 @@ def main():
             seeds = []
             for d in sorted(os.listdir(os.path.join(runs, seq))):
                 s = int(d[1:])
-                if os.path.isdir(os.path.join(a.peer, f'{seq}_s{s}')):
+                v = os.path.join(a.peer, f'{seq}_s{s}')
+                # Finished runs only: eval.json, or the "done" marker of a failed run.
+                if os.path.exists(os.path.join(v, 'eval.json')) or os.path.exists(os.path.join(v, 'done')):
                     seeds.append(s)
             if not seeds:
                 continue

@@ -77,6 +77,11 @@ void EstimatorOptions::Validate() const {
           max_imu_gap_s, "must be finite and > 0");
   Require(std::isfinite(imu_gap_weight) && imu_gap_weight > 0.0 && imu_gap_weight <= 1.0,
           "EstimatorOptions.imu_gap_weight", imu_gap_weight, "must be in (0, 1]");
+  Require(std::isfinite(imu_inconsistency_ratio) && imu_inconsistency_ratio >= 0.0,
+          "EstimatorOptions.imu_inconsistency_ratio", imu_inconsistency_ratio,
+          "must be finite and >= 0 (0: off)");
+  Require(imu_inconsistency_frames >= 1, "EstimatorOptions.imu_inconsistency_frames",
+          imu_inconsistency_frames, "must be >= 1");
   Require(std::isfinite(acc_range_mps2) && acc_range_mps2 >= 0.0,
           "EstimatorOptions.acc_range_mps2", acc_range_mps2, "must be finite and >= 0 (0: unknown)");
   Require(std::isfinite(gyr_range_radps) && gyr_range_radps >= 0.0,

@@ -304,6 +304,7 @@ EstimatorFrameOutput SlidingWindowEstimator::ProcessFrame(const FeatureFrame& fr
   }
   out.initialized = true;
   out.state = StateOf(*NewestFrame());
+  MonitorImuConsistency(&out);
   out.features_in_problem = 0;
   for (const auto& [id, feat] : features_.features())
     if (feat.in_problem) ++out.features_in_problem;
@@ -478,6 +479,8 @@ void SlidingWindowEstimator::ResetState() {
   frames_by_id_.clear();
   features_.Clear();
   initialized_ = false;
+  imu_chi2_streak_ = 0;
+  imu_chi2_history_.clear();  // a new window settles to its own level
   // A failure may come from a wrong calibration estimate: start again from the configured one.
   SetPose(options_.T_b_c, T_b_c_);
   td_[0] = options_.td_s;
@@ -692,6 +695,50 @@ bool SlidingWindowEstimator::HasImuGap(const Frame& f) const {
     if ((f.imu_samples[k].t_ns - f.imu_samples[k - 1].t_ns) * 1e-9 > options_.max_imu_gap_s)
       return true;
   return false;
+}
+
+double SlidingWindowEstimator::MeanImuChi2() const {
+  double sum = 0.0;
+  int n = 0;
+  for (size_t k = 1; k < window_.size(); ++k) {
+    const Frame& prev = *window_[k - 1];
+    const Frame& cur = *window_[k];
+    if (!cur.imu || HasImuGap(cur)) continue;
+    const ImuFactor factor(cur.imu);
+    const double* params[4] = {prev.pose, prev.speed_bias, cur.pose, cur.speed_bias};
+    Eigen::Matrix<double, 15, 1> r;
+    if (!factor.Evaluate(params, r.data(), nullptr) || !r.allFinite()) continue;
+    sum += r.squaredNorm();
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+void SlidingWindowEstimator::MonitorImuConsistency(EstimatorFrameOutput* out) {
+  if (!(options_.imu_inconsistency_ratio > 0.0)) return;
+  const double chi2 = MeanImuChi2();
+  out->imu_chi2_mean = chi2;
+  if (!(chi2 > 0.0)) return;
+  // The reference is this run's own level: the posterior IMU residual depends on how much of
+  // it the states absorb and on how right the noise densities are, so no absolute chi^2 level
+  // means "inconsistent" on every sensor. Median of the last kHistory settled frames.
+  constexpr size_t kHistory = 200, kMinHistory = 50;
+  if (imu_chi2_history_.size() >= kMinHistory) {
+    std::vector<double> v(imu_chi2_history_.begin(), imu_chi2_history_.end());
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    out->imu_chi2_reference = v[v.size() / 2];
+    // An absolute floor of 1 keeps a tiny reference from flagging small fluctuations.
+    if (chi2 > std::max(1.0, options_.imu_inconsistency_ratio * out->imu_chi2_reference)) {
+      if (++imu_chi2_streak_ == options_.imu_inconsistency_frames) {  // once per episode
+        out->imu_inconsistent = true;
+        ++num_imu_inconsistencies_;
+      }
+      return;  // an episode's values stay out of the reference
+    }
+  }
+  imu_chi2_streak_ = 0;
+  imu_chi2_history_.push_back(chi2);
+  if (imu_chi2_history_.size() > kHistory) imu_chi2_history_.pop_front();
 }
 
 std::string SlidingWindowEstimator::DetectFailure(const ImuState& predicted, int tracked) const {

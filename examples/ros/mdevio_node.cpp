@@ -212,6 +212,9 @@ class Node {
   void Publish(const VioStreamOutput& o) {
     if (o.failure)
       ROS_WARN("%s: failure (%s), re-initializing", name_.c_str(), o.failure_reason.c_str());
+    if (o.imu_inconsistent)
+      ROS_WARN("%s: IMU and vision disagree (IMU residual %.0fx this run's level; a step in a "
+               "bias?)", name_.c_str(), o.imu_chi2_ratio);
     if (!o.initialized) return;
     const ros::Time stamp = Stamp(o.t_ns);
     const Eigen::Quaterniond q = o.state.q_w_b.normalized();

@@ -445,6 +445,10 @@ VioConfig LoadVioConfig(const std::string& file) {
       e.max_abs_td_s = Positive(v, file, key);
     } else if (key == "max_imu_gap_s") {
       e.max_imu_gap_s = Positive(v, file, key);
+    } else if (key == "imu_inconsistency_ratio") {
+      e.imu_inconsistency_ratio = NonNegative(v, file, key);
+    } else if (key == "imu_inconsistency_frames") {
+      e.imu_inconsistency_frames = Integer(v, file, key, 1);
     } else if (key == "imu_gap_weight") {
       e.imu_gap_weight = Positive(v, file, key);
       if (e.imu_gap_weight > 1.0) ConfigError(file, key, "must be in (0, 1]");

@@ -381,6 +381,7 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
       std::printf("freq %g: every image is tracked, about %g frames per second go to the "
                   "estimator\n", *cfg.freq_hz, *cfg.freq_hz);
     std::vector<double> scale_jumps;
+    std::vector<double> imu_chi2;  // per frame, IMU consistency monitor
     bool imu_ended = false, tracked_any = false;
     double next_progress_s = progress_every_s;
     const Eigen::Matrix3d R_i_c = eo.T_b_c.rotation();
@@ -518,6 +519,13 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
         std::printf("[%8.2f s] FAILURE: %s -> re-initializing\n", (t_img - first_t) * 1e-9,
                     out.failure_reason.c_str());
       }
+      if (out.imu_chi2_mean > 0.0) imu_chi2.push_back(out.imu_chi2_mean);
+      if (out.imu_inconsistent)
+        std::printf("[%8.2f s] warning: IMU and vision disagree: IMU residual chi2 %.2f per "
+                    "factor, %.0fx this run's level %.3f, for %d frames (a step in a bias?)\n",
+                    (t_img - first_t) * 1e-9, out.imu_chi2_mean,
+                    out.imu_chi2_mean / out.imu_chi2_reference, out.imu_chi2_reference,
+                    eo.imu_inconsistency_frames);
       if (out.initialized) {
         tracked_any = true;
         WriteTum(traj, out.t_ns, PoseOf(out.state) * input.T_i_b);
@@ -572,6 +580,13 @@ int RunVio(int argc, char** argv, std::optional<Variant> fixed_variant) {
         if (std::abs(std::log(r)) > std::abs(std::log(worst))) worst = r;
       std::printf("  scale jump at re-initialization: worst x%.3f over %zu\n", worst,
                   scale_jumps.size());
+    }
+    if (!imu_chi2.empty()) {
+      std::sort(imu_chi2.begin(), imu_chi2.end());
+      std::printf("  IMU consistency: residual chi2 per IMU factor median %.3f, 95%% %.3f; %d "
+                  "episodes of IMU and vision disagreeing (imu_inconsistency_ratio %g)\n",
+                  imu_chi2[imu_chi2.size() / 2], imu_chi2[imu_chi2.size() * 95 / 100],
+                  estimator.num_imu_inconsistencies(), eo.imu_inconsistency_ratio);
     }
     const mdevio::backend::ImuInputStats& is = estimator.imu_input_stats();
     if (is.non_finite + is.non_increasing + is.gaps + is.saturated > 0)

@@ -129,6 +129,9 @@ std::vector<VioStreamOutput> VioStream::Process(bool end_of_stream) {
     o.T_i_c = estimator_->T_b_c();
     o.failure = out.failure;
     o.failure_reason = out.failure_reason;
+    o.imu_inconsistent = out.imu_inconsistent;
+    o.imu_chi2_ratio =
+        out.imu_chi2_reference > 0.0 ? out.imu_chi2_mean / out.imu_chi2_reference : 0.0;
     o.features = static_cast<int>(ff.features.size());
     outputs.push_back(o);
     TrimImu();

@@ -38,6 +38,10 @@ struct VioStreamOutput {
   Eigen::Isometry3d T_i_c = Eigen::Isometry3d::Identity();  // the extrinsic in use
   bool failure = false;    // the estimator was reset on this frame
   std::string failure_reason;
+  // The IMU consistency monitor's episode starts on this frame (EstimatorOptions::
+  // imu_inconsistency_ratio), with the IMU residual's ratio to the run's level.
+  bool imu_inconsistent = false;
+  double imu_chi2_ratio = 0.0;
   int features = 0;
 };
 

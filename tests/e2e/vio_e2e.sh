@@ -2,7 +2,8 @@
 # End-to-end check of the VIO: mdevio_vio on a short simulated sequence, mdevio_eval on its
 # trajectory; fails unless the Sim(3) ATE RMSE is below MAX_ATE_M, the trajectory covers at
 # least MIN_COVERAGE of the ground-truth duration, and there were at most MAX_REINITS
-# re-initializations.
+# re-initializations, and (these sequences have no fault) the IMU consistency monitor never
+# said IMU and vision disagree.
 #   vio_e2e.sh MDEVIO_VIO MDEVIO_EVAL CONFIG WORK_DIR PRESET SEED DURATION_S MAX_ATE_M
 #              MIN_COVERAGE MAX_REINITS
 set -euo pipefail
@@ -15,6 +16,10 @@ rm -rf "$work" && mkdir -p "$work"
 "$eval" --gt "$work/gt.txt" --est "$work/traj.txt" --align sim3 --json "$work/eval.json" \
   >"$work/eval.log"
 reinits=$(sed -n 's/.*re-initializations: \([0-9]*\).*/\1/p' "$work/vio.log")
+if grep -q "warning: IMU and vision disagree" "$work/vio.log"; then
+  echo "e2e: the IMU consistency monitor fired on a sequence without a fault" >&2
+  exit 1
+fi
 python3 - "$work/eval.json" "$max_ate" "$min_cov" "$reinits" "$max_reinits" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))

@@ -33,7 +33,8 @@ mdevio_fault_test(drop_frames 0.03 "faults injected: [1-9][0-9]* frames dropped"
                   --fault drop_frames=0.1)                                        # 11.4 mm
 mdevio_fault_test(imu_gap 0.015 "IMU input: .* 1 gaps longer than max_imu_gap_s"
                   --fault imu_gap=8:0.5)             # 5.9 mm (40.4 without ImuGapFactor)
-mdevio_fault_test(acc_bias_step 0.06 "fault: accelerometer bias step"
+# The step at 8 s is said by the IMU consistency monitor at 8.9 s (chi2 163x the run's level).
+mdevio_fault_test(acc_bias_step 0.06 "\\[ +8\\.[0-9]+ s\\] warning: IMU and vision disagree"
                   --fault acc_bias_step=8:0.2)                                    # 24.6 mm
 mdevio_fault_test(black_frame 0.02 "1 black and 0 blurred frames"
                   --fault black_frame=8)                                          # 7.1 mm

@@ -121,6 +121,16 @@ struct EstimatorOptions {
   double imu_gap_weight = 1e-4;
   double acc_range_mps2 = 0.0;
   double gyr_range_radps = 0.0;
+  // IMU consistency monitor (a diagnostic; it changes no estimate): after each solve, the mean
+  // whitened squared residual of the window's IMU factors (intervals with a gap left out) is
+  // compared with this run's own level, the median of the last 200 frames (from 50 frames after
+  // each initialization on). Above imu_inconsistency_ratio times that (and above 1) for
+  // imu_inconsistency_frames frames in a row, the frame output says so once
+  // (EstimatorFrameOutput::imu_inconsistent): IMU and vision disagree far more than before, as
+  // after a step in a bias. A relative test, because the level itself depends on the sensor and
+  // on how right its noise densities are. 0 turns it off.
+  double imu_inconsistency_ratio = 20.0;
+  int imu_inconsistency_frames = 10;
 
   // Monocular depth priors (MDI, r_D, r_O): all off = the baseline. Depth maps reach the
   // estimator through SlidingWindowEstimator::AddDepthMap.

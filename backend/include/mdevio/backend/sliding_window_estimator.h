@@ -95,6 +95,13 @@ struct EstimatorFrameOutput {
   // started (the IMU prediction for the newest frame); solve_message says why.
   bool solve_failed = false;
   std::string solve_message;
+  // IMU consistency monitor (EstimatorOptions::imu_inconsistency_ratio): the mean whitened
+  // squared residual per IMU factor of the window after this solve (0 when not computed), the
+  // run's reference level (median of recent frames; 0 while it settles), and true on the frame
+  // where the value has been above ratio x reference for imu_inconsistency_frames frames.
+  double imu_chi2_mean = 0.0;
+  double imu_chi2_reference = 0.0;
+  bool imu_inconsistent = false;
 
   // Depth priors (EstimatorOptions::depth), as used in this frame's solve.
   bool alignment_valid = false;      // an affine alignment (s, t) is in use
@@ -147,6 +154,8 @@ class SlidingWindowEstimator {
   bool initialized() const { return initialized_; }
   int num_initializations() const { return num_initializations_; }
   int num_failures() const { return num_failures_; }
+  // Episodes of the IMU consistency monitor (EstimatorFrameOutput::imu_inconsistent).
+  int num_imu_inconsistencies() const { return num_imu_inconsistencies_; }
   int num_failed_solves() const { return num_failed_solves_; }
   int num_features_behind_camera() const { return num_features_behind_camera_; }
   std::vector<WindowFrameState> WindowStates() const;
@@ -205,6 +214,10 @@ class SlidingWindowEstimator {
   // Returns the number removed; *in_problem: features in the problem before.
   int RemoveOutliers(int* in_problem);
   std::string DetectFailure(const ImuState& predicted, int tracked) const;
+  // Mean whitened squared residual of the window's IMU factors (gap intervals left out); 0
+  // without one.
+  double MeanImuChi2() const;
+  void MonitorImuConsistency(EstimatorFrameOutput* out);
   // The frame's IMU samples (from the previous frame) have a gap longer than max_imu_gap_s.
   bool HasImuGap(const Frame& f) const;
   // The IMU factor from the previous frame to f (ImuGapFactor across a gap).
@@ -250,6 +263,9 @@ class SlidingWindowEstimator {
   int64_t last_init_attempt_ns_ = 0;
   int num_initializations_ = 0;
   int num_failures_ = 0;
+  int num_imu_inconsistencies_ = 0;
+  int imu_chi2_streak_ = 0;  // frames in a row above the monitor's threshold
+  std::deque<double> imu_chi2_history_;  // recent values for the monitor's reference
   int num_failed_solves_ = 0;
   int num_features_behind_camera_ = 0;
   bool use_prior_ = true;
