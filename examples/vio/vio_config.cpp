@@ -322,7 +322,9 @@ VioConfig LoadVioConfig(const std::string& file) {
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
-    if (IsDepthKey(key)) c.depth_keys.push_back(key);
+    // depth_source: none says what the baseline does anyway: nothing to warn about.
+    const bool says_none = key == "depth_source" && v.IsScalar() && v.Scalar() == "none";
+    if (IsDepthKey(key) && !says_none) c.depth_keys.push_back(key);
     if (IsIgnoredVinsKey(key)) {
       c.ignored_keys.push_back(key);
     } else if (ReadCameraKey(key, v, file, &cam_keys)) {
