@@ -724,7 +724,8 @@ void SlidingWindowEstimator::MonitorImuConsistency(EstimatorFrameOutput* out) {
   // means "inconsistent" on every sensor. Median of the last kHistory settled frames.
   constexpr size_t kHistory = 200, kMinHistory = 50;
   if (imu_chi2_history_.size() >= kMinHistory) {
-    std::vector<double> v(imu_chi2_history_.begin(), imu_chi2_history_.end());
+    std::vector<double>& v = imu_chi2_scratch_;  // reused: no allocation per frame
+    v.assign(imu_chi2_history_.begin(), imu_chi2_history_.end());
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     out->imu_chi2_reference = v[v.size() / 2];
     // An absolute floor of 1 keeps a tiny reference from flagging small fluctuations.

@@ -70,12 +70,6 @@ std::vector<double> Matrix(const YAML::Node& n, const std::string& file, const s
   return out;
 }
 
-// "dir/" of "dir/file.yaml"; "" for a file in the working directory.
-std::string FolderOf(const std::string& file) {
-  const size_t slash = file.find_last_of('/');
-  return slash == std::string::npos ? std::string() : file.substr(0, slash + 1);
-}
-
 std::string Text(const YAML::Node& n, const std::string& file, const std::string& key) {
   if (!n.IsScalar()) ConfigError(file, key, "must be a string");
   return n.as<std::string>();
@@ -494,7 +488,6 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.depth.queue_capacity = Integer(v, file, key, 1);
     } else if (key == "depth_folder") {
       c.depth.folder = Text(v, file, key);
-      c.depth.config_dir = FolderOf(file);
     } else if (key == "depth_kind") {
       c.depth.kind = OneOf(v, file, key, {"inverse", "metric"});
     } else if (key == "depth_png16_scale") {
@@ -503,7 +496,6 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.depth.max_time_difference_s = Positive(v, file, key);
     } else if (key == "onnx_model") {
       c.depth.onnx_model = Text(v, file, key);
-      c.depth.config_dir = FolderOf(file);
     } else if (key == "onnx_input_side") {
       c.depth.onnx_input_side = Integer(v, file, key, 14);
       if (c.depth.onnx_input_side % 14 != 0) ConfigError(file, key, "must be a multiple of 14");

@@ -44,15 +44,14 @@ struct DepthSourceConfig {
   std::string mode = "offline";  // "offline" (dataset-time latency), "live", "sync"
   double latency_s = -1.0;       // < 0: the provider's (sim 44/12 ms, onnx 44 ms, files 0)
   int queue_capacity = 1;
-  std::string folder;            // files: the maps (*.npy, *.png named by timestamp)
+  std::string folder;            // files: the maps (*.npy, *.png named by timestamp);
+                                 // relative: in the sequence, next to the configuration file,
+                                 // then the working directory
   std::string kind = "inverse";  // files/onnx: "inverse" (relative) or "metric"
   double png16_scale = 0.001;    // files: 16-bit PNG value = raw * scale
   double max_time_difference_s = 0.001;  // files: stamp match tolerance
-  std::string onnx_model;        // onnx: model file
-  // Folder of the configuration file that gave depth_folder / onnx_model ("" = working
-  // directory): relative paths are looked up there (after the sequence folder for depth_folder),
-  // then in the working directory.
-  std::string config_dir;
+  std::string onnx_model;        // onnx: model file (relative: next to the configuration
+                                 // file, then the working directory)
   int onnx_input_side = 518;     // onnx: shorter input side, a multiple of 14
 };
 

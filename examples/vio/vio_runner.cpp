@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -98,6 +99,9 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
     const std::string& sequence_root, uint64_t seed, const std::string& config_path) {
   using namespace mdevio::depth;
   if (d.source == "none") return nullptr;
+  // Relative depth paths are also looked up next to the configuration file ("": it is in the
+  // working directory).
+  const std::string config_dir = std::filesystem::path(config_path).parent_path().string();
   if (d.source == "sim_stable" || d.source == "sim_flicker" || d.source == "sim_oracle") {
     if (!input.depth_gt)
       throw std::runtime_error(config_path + ": key 'depth_source': " + d.source +
@@ -140,14 +144,14 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
     // to the configuration file, then in the working directory.
     if (d.folder[0] != '/') {
       const std::string in_seq = sequence_root.empty() ? "" : sequence_root + "/" + d.folder;
-      const std::string in_cfg = d.config_dir + d.folder;
+      const std::string in_cfg = config_dir.empty() ? "" : config_dir + "/" + d.folder;
       if (!in_seq.empty() && cv::utils::fs::isDirectory(in_seq)) fo.folder = in_seq;
-      else if (!d.config_dir.empty() && cv::utils::fs::isDirectory(in_cfg)) fo.folder = in_cfg;
+      else if (!in_cfg.empty() && cv::utils::fs::isDirectory(in_cfg)) fo.folder = in_cfg;
       else if (!cv::utils::fs::isDirectory(d.folder))
         throw std::runtime_error(config_path + ": depth_folder '" + d.folder +
                                  "' is not a folder (looked in " +
                                  (in_seq.empty() ? std::string() : in_seq + ", ") +
-                                 (d.config_dir.empty() ? std::string() : in_cfg + ", ") +
+                                 (in_cfg.empty() ? std::string() : in_cfg + ", ") +
                                  "and the working directory)");
     }
     // A EuRoC-style sensor folder (data.csv + data/) holds its maps in data/.
@@ -166,9 +170,9 @@ std::unique_ptr<mdevio::depth::DepthProvider> MakeProvider(
   if (oo.model_path.empty())
     throw std::runtime_error(config_path + ": depth_source onnx needs the key 'onnx_model'");
   // A relative model path: next to the configuration file first, then the working directory.
-  if (oo.model_path[0] != '/' && !d.config_dir.empty() &&
-      cv::utils::fs::exists(d.config_dir + oo.model_path))
-    oo.model_path = d.config_dir + oo.model_path;
+  if (oo.model_path[0] != '/' && !config_dir.empty() &&
+      cv::utils::fs::exists(config_dir + "/" + oo.model_path))
+    oo.model_path = config_dir + "/" + oo.model_path;
   oo.input_side = d.onnx_input_side;
   oo.output_kind = KindOf(d.kind);
   return std::make_unique<OnnxDepthProvider>(oo);

@@ -266,6 +266,7 @@ class SlidingWindowEstimator {
   int num_imu_inconsistencies_ = 0;
   int imu_chi2_streak_ = 0;  // frames in a row above the monitor's threshold
   std::deque<double> imu_chi2_history_;  // recent values for the monitor's reference
+  std::vector<double> imu_chi2_scratch_;  // their copy for the median
   int num_failed_solves_ = 0;
   int num_features_behind_camera_ = 0;
   bool use_prior_ = true;

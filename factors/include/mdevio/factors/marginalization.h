@@ -565,8 +565,10 @@ class Marginalizer {
         // No residual informs this block (an exact zero eigenvalue; H is PSD,
         // so its rows in C are zero too): it drops out, as in the dense path.
         W.middleRows(o, t).setZero();
-        if (has_r) F.middleRows(o, t).setZero();
-        if (has_r) F_scaled.middleRows(o, t).setZero();
+        if (has_r) {
+          F.middleRows(o, t).setZero();
+          F_scaled.middleRows(o, t).setZero();
+        }
         w.segment(o, t).setZero();
         zero_dims += t;
         continue;
@@ -577,8 +579,10 @@ class Marginalizer {
         const double l = std::sqrt(d);
         W.row(o) = sys.C.row(o) / l;
         w[o] = sys.b_d[o] / l;
-        if (has_r) F.row(o) = sys.C.row(o).head(n_r) / d;
-        if (has_r) F_scaled.row(o) = F.row(o) / l;
+        if (has_r) {
+          F.row(o) = sys.C.row(o).head(n_r) / d;
+          F_scaled.row(o) = F.row(o) / l;
+        }
         d_inv_norm2 += 1.0 / (d * d);
       } else {
         const Eigen::LLT<Eigen::MatrixXd> llt(Di);
@@ -586,8 +590,10 @@ class Marginalizer {
         const Eigen::MatrixXd Di_inv = llt.solve(Eigen::MatrixXd::Identity(t, t));
         W.middleRows(o, t) = llt.matrixL().solve(sys.C.middleRows(o, t));
         w.segment(o, t) = llt.matrixL().solve(sys.b_d.segment(o, t));
-        if (has_r) F.middleRows(o, t) = Di_inv * sys.C.middleRows(o, t).leftCols(n_r);
-        if (has_r) F_scaled.middleRows(o, t) = llt.matrixU().solve(F.middleRows(o, t));
+        if (has_r) {
+          F.middleRows(o, t) = Di_inv * sys.C.middleRows(o, t).leftCols(n_r);
+          F_scaled.middleRows(o, t) = llt.matrixU().solve(F.middleRows(o, t));
+        }
         d_inv_norm2 += Di_inv.squaredNorm();
       }
     }
