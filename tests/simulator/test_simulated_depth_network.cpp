@@ -431,6 +431,43 @@ TEST(SimulatedDepthNetwork, StableModelDriftsSlowly) {
   EXPECT_GE(lag60, 2.0 * lag1);  // measured 3.6x; seed offsets 1-20: >= 3.26x (1.6x margin)
 }
 
+// A video network keeps one affine relation to inverse depth while the scene comes closer (its
+// output grows with inverse depth); a per-frame network renormalizes every image by its own
+// content, so its relation changes with the scene. The camera approaches: every depth shrinks
+// from 1x to 0.5x over 30 frames; (a_k, b_k) is frame k's fit of pred = a / z + b.
+TEST(SimulatedDepthNetwork, VideoModelKeepsItsAffineWhileTheSceneComesCloser) {
+  const Scene s = MakeScene(160, 120);
+  auto scale_ratio = [&](const DepthNetworkModel& model) {
+    SimulatedDepthNetwork net(model, 29);
+    double a0 = 0.0, a_last = 0.0;
+    const int kFrames = 30;
+    for (int k = 0; k < kFrames; ++k) {
+      Scene near = s;
+      near.depth_m = s.depth_m.clone();
+      const float c = static_cast<float>(1.0 - 0.5 * k / (kFrames - 1));
+      near.depth_m.forEach<float>([c](float& z, const int*) { z *= c; });  // keeps 0 and NaN
+      const double a = FitAffine(net.Predict(near.depth_m, near.image), near).a;
+      (k == 0 ? a0 : a_last) = a;
+    }
+    return a_last / a0;
+  };
+  DepthNetworkModel fixed_affine = StableModel();
+  fixed_affine.log_scale_sigma = 0.0;
+  fixed_affine.shift_sigma = 0.0;
+  fixed_affine.gamma_sigma = 0.0;  // the range warp bends the map as inverse depth doubles
+  DepthNetworkModel per_frame = fixed_affine;
+  per_frame.temporal = DepthNetworkModel::Temporal::kFlicker;
+  const double video = scale_ratio(StableModel()), video_fixed = scale_ratio(fixed_affine),
+               image = scale_ratio(per_frame);
+  std::printf("[ measured ] a_29 / a_0 while depths halve: stable %.3f, stable with a fixed "
+              "affine %.3f, per-frame normalization %.3f\n", video, video_fixed, image);
+  // Measured 0.955: the distortion field's own drift (200-frame correlation) and the slow
+  // normalization remain.
+  EXPECT_NEAR(video_fixed, 1.0, 0.08);
+  EXPECT_NEAR(video, 1.0, 0.15);  // plus the affine's drift (std ~5 % over 30 frames); 0.978
+  EXPECT_NEAR(image, 0.5, 0.05);  // a per-image network follows the frame's median; 0.488
+}
+
 TEST(SimulatedDepthNetwork, IsDeterministicForASeed) {
   const Scene s = MakeScene(160, 120);
   for (const DepthNetworkModel& model : {StableModel(), FlickerModel()}) {
@@ -499,6 +536,7 @@ TEST(SimulatedDepthNetwork, BadInputThrowsWithAClearMessage) {
       {with([](auto& m) { m.shift_sigma = -1; }), "shift_sigma"},
       {with([](auto& m) { m.sky_inverse_fraction = 0; }), "sky_inverse_fraction"},
       {with([](auto& m) { m.temporal_correlation_frames = 0; }), "temporal_correlation_frames"},
+      {with([](auto& m) { m.affine_correlation_frames = -1; }), "affine_correlation_frames"},
   };
   for (const auto& [model, field] : bad) {
     const DepthNetworkModel& m = model;  // lambdas cannot capture structured bindings (C++17)
@@ -507,6 +545,7 @@ TEST(SimulatedDepthNetwork, BadInputThrowsWithAClearMessage) {
   // The correlation time means nothing for a flicker model, so it is not checked there.
   DepthNetworkModel flicker = FlickerModel();
   flicker.temporal_correlation_frames = 0;
+  flicker.affine_correlation_frames = 0;
   EXPECT_NO_THROW(SimulatedDepthNetwork(flicker, 1));
 }
 

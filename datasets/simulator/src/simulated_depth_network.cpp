@@ -106,6 +106,8 @@ void ValidateDepthNetworkModel(const DepthNetworkModel& m) {
   if (m.temporal == DepthNetworkModel::Temporal::kStable) {
     CheckRange(m, "temporal_correlation_frames", m.temporal_correlation_frames, 1e-3, 1e9,
                "must be in [1e-3, 1e9] frames for a stable model");
+    CheckRange(m, "affine_correlation_frames", m.affine_correlation_frames, 1e-3, 1e9,
+               "must be in [1e-3, 1e9] frames for a stable model");
   }
 }
 
@@ -114,9 +116,9 @@ SimulatedDepthNetwork::SimulatedDepthNetwork(const DepthNetworkModel& model, uin
       state_rng_(SplitMix64(seed)),
       noise_rng_(SplitMix64(seed ^ 0xD1B54A32D192ED03ull)) {
   ValidateDepthNetworkModel(model_);
-  rho_ = model_.temporal == DepthNetworkModel::Temporal::kStable
-             ? std::exp(-1.0 / model_.temporal_correlation_frames)
-             : 0.0;
+  const bool stable = model_.temporal == DepthNetworkModel::Temporal::kStable;
+  rho_ = stable ? std::exp(-1.0 / model_.temporal_correlation_frames) : 0.0;
+  rho_affine_ = stable ? std::exp(-1.0 / model_.affine_correlation_frames) : 0.0;
   x_grid_ = cv::Mat::zeros(model_.distortion_grid_rows, model_.distortion_grid_cols, CV_64F);
 }
 
@@ -124,11 +126,18 @@ void SimulatedDepthNetwork::AdvanceState() {
   // First frame: draw from the stationary law. Later: AR(1) with unit stationary variance, so
   // the marginal error of every frame is the same for both temporal models; only the
   // frame-to-frame correlation differs.
-  const double rho = frame_count_ == 0 ? 0.0 : rho_;
-  const double innovation = std::sqrt(1.0 - rho * rho);
-  auto step = [&](double x) { return rho * x + innovation * state_rng_.gaussian(1.0); };
-  x_log_scale_ = step(x_log_scale_);
-  x_shift_ = step(x_shift_);
+  const bool first = frame_count_ == 0;
+  auto stepper = [&](double rho) {
+    rho = first ? 0.0 : rho;
+    const double innovation = std::sqrt(1.0 - rho * rho);
+    return [this, rho, innovation](double x) {
+      return rho * x + innovation * state_rng_.gaussian(1.0);
+    };
+  };
+  const auto step = stepper(rho_);
+  const auto step_affine = stepper(rho_affine_);
+  x_log_scale_ = step_affine(x_log_scale_);
+  x_shift_ = step_affine(x_shift_);
   x_gamma_ = step(x_gamma_);
   for (int r = 0; r < x_grid_.rows; ++r) {
     double* g = x_grid_.ptr<double>(r);
@@ -159,13 +168,21 @@ cv::Mat SimulatedDepthNetwork::Predict(const cv::Mat& depth_m, const cv::Mat& im
   const int rows = depth_m.rows;
   const int cols = depth_m.cols;
 
-  // Scale-free inverse depth: dividing by the frame median removes the metric scale exactly, as
-  // an affine-invariant network never sees it.
+  // Scale-free inverse depth: dividing by the frame median (per-frame model) or by a slow running
+  // geometric mean of it (video model) removes the metric scale exactly, as an affine-invariant
+  // network never sees it; the video model's output keeps following inverse depth across frames.
   std::vector<float> scratch;
   scratch.reserve(static_cast<size_t>(rows / kMedianStride + 1) * (cols / kMedianStride + 1));
   const float median_inv = MedianInverseDepth(depth_m, &scratch);
-  const float inv_norm = median_inv > 0.f ? 1.f / median_inv : 1.f;
-  const float sky = static_cast<float>(model_.sky_inverse_fraction);
+  if (median_inv > 0.f) {
+    const double log_median = std::log(static_cast<double>(median_inv));
+    log_norm_ = has_norm_ ? rho_affine_ * log_norm_ + (1.0 - rho_affine_) * log_median : log_median;
+    has_norm_ = true;
+  }
+  const float inv_norm = has_norm_ ? static_cast<float>(std::exp(-log_norm_)) : 1.f;
+  // Sky sits at a fixed fraction of this frame's median inverse depth.
+  const float sky = static_cast<float>(model_.sky_inverse_fraction) *
+                    (median_inv > 0.f ? median_inv * inv_norm : 1.f);
   u_.create(rows, cols, CV_32F);
   for (int r = 0; r < rows; ++r) {
     const float* z = depth_m.ptr<float>(r);

@@ -7,7 +7,11 @@
 // texture, a mild non-linearity in range, and pixel noise. The full error model, every default and
 // the measured statistics are in docs/simulated_depth_networks.md.
 //
-// Per frame k, with u = (1/z) / median(1/z over hit pixels) (scale-free), sky u = sky_fraction:
+// Per frame k, with u = (1/z) / r_k (scale-free) and sky u = sky_fraction m_k / r_k, m_k the
+// median of 1/z over hit pixels and r_k the normalization: m_k itself for the per-frame
+// ("flicker") model, a slow running geometric mean of m_k for the video ("stable") model, whose
+// output therefore keeps one affine relation to inverse depth across many frames, as a video
+// network's does (VDA is evaluated with one scale and shift per video):
 //   u1 = GaussianBlur(Dilate(u, edge_dilation_px), edge_blur_sigma_px)        edge bleeding
 //   u2 = u1 ^ gamma_k                                                          range warp
 //   u3 = u2 * F_k(x, y) * (1 + texture_copy_gain * (I - BoxMean(I)) / 255)     distortion, texture
@@ -15,7 +19,8 @@
 //   out = s_k * u4 + t_k
 // F_k = bicubic upsampling of exp(distortion_sigma * g_k) on a coarse grid. The hidden state
 // (log s_k, t_k, gamma_k, g_k) is a unit-variance Gaussian AR(1) per component: "stable" keeps it
-// with correlation exp(-1 / temporal_correlation_frames) per frame, "flicker" redraws it.
+// with correlation exp(-1 / temporal_correlation_frames) per frame (the affine (s_k, t_k) and r_k
+// with exp(-1 / affine_correlation_frames)), "flicker" redraws it.
 //
 // Pitfalls: Predict() is stateful (call it once per frame, in order) and not thread-safe; use one
 // instance per thread. latency_s is not applied here: the prediction for the frame taken at t_k is
@@ -56,7 +61,7 @@ struct DepthNetworkModel {
   double pixel_noise_sigma = 0.008;  // relative, iid per pixel and frame
 
   // Unknown affine: s_k = exp(log_scale_sigma * x_k), t_k = shift_mean + shift_sigma * y_k, in
-  // units of the median inverse depth of the frame.
+  // units of the normalization r_k (the frame's median inverse depth, or its running mean).
   double log_scale_sigma = 0.3;
   double shift_mean = 0.2;
   double shift_sigma = 0.05;
@@ -67,6 +72,12 @@ struct DepthNetworkModel {
 
   // Stable model only: AR(1) correlation time of the hidden state, in frames (200 = 10 s at 20 Hz).
   double temporal_correlation_frames = 200.0;
+  // Stable model only: correlation time of the unknown affine (s_k, t_k) and time constant of the
+  // normalization r_k, in frames (2000 = 100 s at 20 Hz). A video network keeps its output's
+  // relation to inverse depth across the video; it drifts only slowly (about 1 % of scale per
+  // frame, 3 % over a 10-frame window here), while its errors within the image change with the
+  // scene (temporal_correlation_frames).
+  double affine_correlation_frames = 2000.0;
 };
 
 // VDA-like video model: temporally stable, latency 0.044 s.
@@ -98,8 +109,11 @@ class SimulatedDepthNetwork {
   DepthNetworkModel model_;
   cv::RNG state_rng_;  // hidden error state
   cv::RNG noise_rng_;  // per-pixel noise; separate so the state stream does not depend on size
-  double rho_ = 0.0;   // AR(1) coefficient per frame
+  double rho_ = 0.0;         // AR(1) coefficient per frame
+  double rho_affine_ = 0.0;  // the same for (s_k, t_k) and the normalization's memory
   int64_t frame_count_ = 0;
+  double log_norm_ = 0.0;  // log r_k (stable model; valid once a frame had a hit)
+  bool has_norm_ = false;
 
   // Hidden state, each component unit-variance Gaussian.
   double x_log_scale_ = 0.0;
