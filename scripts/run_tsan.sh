@@ -1,30 +1,29 @@
 #!/usr/bin/env bash
-# ThreadSanitizer check of the asynchronous depth worker (the project's one place with threads
-# and queues): configures a separate build (build-tsan, -fsanitize=thread everywhere), builds
-# test_depth_worker and runs it; with MDEVIO_TSAN_ESTIMATOR=1 also the estimator test that drives
-# the real asynchronous worker (DepthPriorsInEstimator.AsyncWorkerDeliversLateMapsAndPriorsAppear
-# of test_depth_priors_in_estimator). Any TSan report fails the script (halt_on_error=1).
-# The estimator test is off in CI: it runs in seconds, but building the estimator under TSan took
-# 8.7 CPU-minutes here (over 4 minutes on CI's 2 cores), beyond the sanitizers' budget. Measured
-# clean on 2026-12-18.
+# ThreadSanitizer check of the project's threads: configures a separate build (build-tsan,
+# -fsanitize=thread everywhere), builds and runs test_depth_worker (the asynchronous depth worker,
+# its queue and shutdown) and the estimator test that drives the real asynchronous worker
+# (DepthPriorsInEstimator.AsyncWorkerDeliversLateMapsAndPriorsAppear of
+# test_depth_priors_in_estimator). Any TSan report fails the script (halt_on_error=1).
+# -O1 -g1 (line tables): file:line in every report at about half the build of -O2 -g; the
+# estimator under TSan then builds in 4.7 CPU-minutes here (8.7 with RelWithDebInfo's -O2 -g).
 #
 # Old kernels aside, TSan (gcc 12) aborts with "unexpected memory mapping" when the kernel's
 # mmap ASLR uses more bits than its shadow layout expects (vm.mmap_rnd_bits > 28 on x86-64).
 # Then the test is re-run with ASLR off for that process (setarch -R), which needs no root.
 # Environment: MDEVIO_TSAN_BUILD_DIR (default build-tsan), MDEVIO_JOBS (default nproc),
 # MDEVIO_TSAN_REPEAT (repetitions of the worker's tests, default 5; the estimator test runs once),
-# MDEVIO_TSAN_ESTIMATOR (default 0).
+# MDEVIO_TSAN_ESTIMATOR (default 1; 0 builds and runs the worker's test only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${MDEVIO_TSAN_BUILD_DIR:-build-tsan}
 JOBS=${MDEVIO_JOBS:-$(nproc)}
 REPEAT=${MDEVIO_TSAN_REPEAT:-5}
-ESTIMATOR=${MDEVIO_TSAN_ESTIMATOR:-0}
+ESTIMATOR=${MDEVIO_TSAN_ESTIMATOR:-1}
 
 # Examples stay configured (not built): the test tree refers to example targets, so
 # MDEVIO_BUILD_EXAMPLES=OFF does not configure with tests on.
 cmake -S . -B "$BUILD_DIR" -DMDEVIO_SANITIZE=thread -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DMDEVIO_BUILD_BENCHMARKS=OFF >"$BUILD_DIR.configure.log" 2>&1 ||
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DMDEVIO_BUILD_BENCHMARKS=OFF >"$BUILD_DIR.configure.log" 2>&1 ||
   { cat "$BUILD_DIR.configure.log"; exit 1; }
 targets=(test_depth_worker)
 [ "$ESTIMATOR" = "0" ] || targets+=(test_depth_priors_in_estimator)
