@@ -998,6 +998,18 @@ double SlidingWindowEstimator::AlignedValue(const FeatureObservation& o) const {
   return s * o.mde + t;
 }
 
+void SlidingWindowEstimator::CarriedPredictions(const Feature& f, const CameraPoses& poses,
+                                                std::vector<double>* carried) const {
+  carried->clear();
+  const Eigen::Isometry3d T_ca_w = poses.at(f.anchor_frame()).inverse();
+  for (const FeatureObservation& o : f.observations) {
+    const double l = AlignedValue(o);
+    if (!(l > 0.0)) continue;
+    const Eigen::Vector3d X = T_ca_w * (poses.at(o.frame_id) * (o.point / l));
+    if (X.z() > options_.features.min_depth_m) carried->push_back(1.0 / X.z());
+  }
+}
+
 void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) {
   const depth::DepthPriorOptions& d = options_.depth;
   for (const auto& f : window_) out->window_frames_with_map += f->has_map ? 1 : 0;
@@ -1059,6 +1071,7 @@ void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) 
   out->alignment_t = alignment_.t();
   if (!d.mdi) return;
   const double min_depth = options_.features.min_depth_m;
+  std::vector<double> carried;
   for (auto& [id, feat] : features_.features()) {
     if (feat.has_depth || feat.observations.size() < 2) continue;
     const FeatureObservation& a = feat.observations.front();
@@ -1072,6 +1085,12 @@ void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) 
     if (!(depth::MdiReprojectionErrorPx(a.point, lambda, T_cj_ca, j.point,
                                         options_.focal_length_px, min_depth) < d.tau_px))
       continue;  // eq. 3
+    if (d.mdi_gate) {
+      CarriedPredictions(feat, poses, &carried);  // they must agree (eq. 2)
+      depth::DepthPriorOptions gate = d;
+      gate.gate = true;  // the check means nothing without the variance test
+      if (!(depth::GateWeight(carried, gate) > 0.0)) continue;
+    }
     feat.inv_depth[0] = lambda;
     feat.has_depth = true;
     feat.depth_from_mde = true;
@@ -1082,7 +1101,6 @@ void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) 
 void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
   const depth::DepthPriorOptions& d = options_.depth;
   const CameraPoses poses = CameraPosesOfWindow();
-  const double min_depth = options_.features.min_depth_m;
   if (d.depth_residuals && d.w_D > 0.0) {
     const double cos_align = std::cos(d.alignment.min_ray_angle_deg * M_PI / 180.0);
     std::vector<double> carried;
@@ -1093,16 +1111,7 @@ void SlidingWindowEstimator::AddDepthResiduals(EstimatorFrameOutput* out) {
       if (!std::isfinite(a.mde) || !FrameAffine(*frames_by_id_.at(a.frame_id), &s, &t) ||
           !(s * a.mde + t > 0.0))
         continue;
-      // Each observation's aligned prediction, carried to the anchor camera (the state's frame),
-      // so that the spread measures the network, not the camera's motion.
-      carried.clear();
-      const Eigen::Isometry3d T_ca_w = poses.at(a.frame_id).inverse();
-      for (const FeatureObservation& o : feat.observations) {
-        const double l = AlignedValue(o);
-        if (!(l > 0.0)) continue;
-        const Eigen::Vector3d X = T_ca_w * (poses.at(o.frame_id) * (o.point / l));
-        if (X.z() > min_depth) carried.push_back(1.0 / X.z());
-      }
+      CarriedPredictions(feat, poses, &carried);
       const double w_gate = depth::GateWeight(carried, d);
       if (!(w_gate > 0.0)) {
         ++out->depth_gated_out;

@@ -112,7 +112,7 @@ bool IsIgnoredVinsKey(const std::string& key) {
 bool IsDepthKey(const std::string& key) {
   for (const char* prefix : {"depth_", "onnx_", "alignment_", "ordinal_"})
     if (key.rfind(prefix, 0) == 0) return true;
-  for (const char* k : {"variance_gate", "sigma2_thresh", "gate_gamma", "mdi_tau",
+  for (const char* k : {"variance_gate", "sigma2_thresh", "gate_gamma", "mdi_tau", "mdi_gate",
                         "max_ordinal_pairs"})
     if (key == k) return true;
   return false;
@@ -517,6 +517,8 @@ VioConfig LoadVioConfig(const std::string& file) {
       e.depth.gamma = NonNegative(v, file, key);
     } else if (key == "mdi_tau") {
       e.depth.tau_px = Positive(v, file, key);
+    } else if (key == "mdi_gate") {
+      e.depth.mdi_gate = Flag(v, file, key);
     } else if (key == "ordinal_tau_dist") {
       e.depth.tau_dist_px = Positive(v, file, key);
     } else if (key == "ordinal_eta") {

@@ -240,6 +240,11 @@ class SlidingWindowEstimator {
   bool FrameAffine(const Frame& f, double* s, double* t) const;
   // s d + t of an observation's network value in its frame's alignment; NaN when unavailable.
   double AlignedValue(const FeatureObservation& o) const;
+  // The aligned predictions of a track's observations, each carried along its ray into the
+  // anchor camera (so that their spread measures the network, not the motion): the variance
+  // gate's input (eq. 2).
+  void CarriedPredictions(const Feature& f, const CameraPoses& poses,
+                          std::vector<double>* carried) const;
   // Affine alignment over the window, then MDI for features triangulation could not place.
   void AlignDepthAndInitialize(EstimatorFrameOutput* out);
   // r_D for gated features and r_O for selected pairs (after the previous frame's are removed).

@@ -74,6 +74,10 @@ struct DepthPriorOptions {
   // MDI: a feature without depth takes lambda = s * max(d in 5x5) + t when its reprojection
   // error into its newest other observation is below tau_px (eq. 3).
   double tau_px = 3.0;
+  // Not in the paper: MDI only for a track whose aligned predictions pass the variance gate
+  // (at least min_gate_samples of them, sigma^2 <= sigma2_thresh), as r_D must. A flickering
+  // network otherwise initializes features at depths its next map contradicts (docs/depth.md).
+  bool mdi_gate = false;
 
   // Ordinal pairs: pixel distance < tau_dist_px, margin |d_i - d_j| > eta max(d_i, d_j), sign
   // unchanged in every window frame that saw both; hinge margin eps = eps_ratio lambda_i.
