@@ -19,7 +19,7 @@ fi
 out="$1"
 shift
 args=("$@")
-[[ " ${args[*]-} " == *" --seeds "* ]] || args+=(--seeds 1-5)
+[[ " ${args[*]-} " == *" --seeds "* || " ${args[*]-} " == *" --seeds="* ]] || args+=(--seeds 1-5)
 [[ -x "${MDEVIO_BUILD_DIR:-build}/examples/vio/mdevio_vio" ]] || bash scripts/build.sh
 python3 scripts/batch.py run "$out" "${args[@]}"
 /usr/bin/python3 scripts/batch_report.py "$out"

@@ -1072,6 +1072,8 @@ void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) 
   if (!d.mdi) return;
   const double min_depth = options_.features.min_depth_m;
   std::vector<double> carried;
+  depth::DepthPriorOptions gate_on = d;  // mdi_gate means nothing without the variance test
+  gate_on.gate = true;
   for (auto& [id, feat] : features_.features()) {
     if (feat.has_depth || feat.observations.size() < 2) continue;
     const FeatureObservation& a = feat.observations.front();
@@ -1087,9 +1089,7 @@ void SlidingWindowEstimator::AlignDepthAndInitialize(EstimatorFrameOutput* out) 
       continue;  // eq. 3
     if (d.mdi_gate) {
       CarriedPredictions(feat, poses, &carried);  // they must agree (eq. 2)
-      depth::DepthPriorOptions gate = d;
-      gate.gate = true;  // the check means nothing without the variance test
-      if (!(depth::GateWeight(carried, gate) > 0.0)) continue;
+      if (!(depth::GateWeight(carried, gate_on) > 0.0)) continue;
     }
     feat.inv_depth[0] = lambda;
     feat.has_depth = true;

@@ -127,21 +127,16 @@ void SimulatedDepthNetwork::AdvanceState() {
   // the marginal error of every frame is the same for both temporal models; only the
   // frame-to-frame correlation differs.
   const bool first = frame_count_ == 0;
-  auto stepper = [&](double rho) {
-    rho = first ? 0.0 : rho;
-    const double innovation = std::sqrt(1.0 - rho * rho);
-    return [this, rho, innovation](double x) {
-      return rho * x + innovation * state_rng_.gaussian(1.0);
-    };
+  auto step = [&](double x, double rho) {
+    if (first) rho = 0.0;
+    return rho * x + std::sqrt(1.0 - rho * rho) * state_rng_.gaussian(1.0);
   };
-  const auto step = stepper(rho_);
-  const auto step_affine = stepper(rho_affine_);
-  x_log_scale_ = step_affine(x_log_scale_);
-  x_shift_ = step_affine(x_shift_);
-  x_gamma_ = step(x_gamma_);
+  x_log_scale_ = step(x_log_scale_, rho_affine_);
+  x_shift_ = step(x_shift_, rho_affine_);
+  x_gamma_ = step(x_gamma_, rho_);
   for (int r = 0; r < x_grid_.rows; ++r) {
     double* g = x_grid_.ptr<double>(r);
-    for (int c = 0; c < x_grid_.cols; ++c) g[c] = step(g[c]);
+    for (int c = 0; c < x_grid_.cols; ++c) g[c] = step(g[c], rho_);
   }
 }
 
