@@ -9,8 +9,9 @@
 
 Sequences are simulator presets (rich_handheld, ...; `mdevio_simulate --list`) or dataset
 folders as READER:PATH (euroc:/data/V1_01_easy, tartan:/data/P0001, m3ed:/data/x.h5). A case is
-VARIANT[:NETWORK[:nogate]]: baseline, mdi:sim_stable, dr_mdi:sim_flicker:nogate (variance gate
-off), dr_mdi:files=mav0/depth_dav2 (precomputed maps in a folder relative to the sequence).
+VARIANT[:NETWORK[:GATE]]: baseline, mdi:sim_stable, dr_mdi:sim_flicker:nogate (variance gate
+off), dr_mdi:sim_flicker:mdigate (the gate on MDI's initializations too, `mdi_gate: 1`),
+dr_mdi:files=mav0/depth_dav2 (precomputed maps in a folder relative to the sequence).
 sim_stable / sim_flicker on a preset use the maps the simulator rendered with it, delivered
 with the network's latency in dataset time (44 / 12 ms, docs/simulated_depth_networks.md).
 
@@ -38,6 +39,8 @@ DEFAULT_CASES = ('baseline mdi:sim_stable dr_mdi:sim_stable orc_mdi:sim_stable '
                  'dr_orc_mdi:sim_stable inverse_dift:sim_stable metric_dift:sim_stable '
                  'mdi:sim_flicker dr_mdi:sim_flicker orc_mdi:sim_flicker dr_orc_mdi:sim_flicker '
                  'dr_mdi:sim_flicker:nogate dr_orc_mdi:sim_flicker:nogate')
+# The third field of a case: the variance gate as configured, off, or also on MDI's initializations.
+GATES = {'gate': [], 'nogate': ['variance_gate: 0'], 'mdigate': ['variance_gate: 1', 'mdi_gate: 1']}
 SCALE_WINDOW_S = 3.0  # the scale at initialization / at the end: Sim(3) over this much estimate
 COLUMNS = ['sequence', 'variant', 'network', 'gate', 'seed', 'status', 'diverged', 'ate_sim3_m',
            'ate_se3_m', 'rpe_10m_m', 'scale_sim3', 'scale_err_init', 'scale_err_end', 'path_m',
@@ -79,8 +82,10 @@ def parse_case(case):
             'files=FOLDER)')
     if network not in ('none', 'sim_stable', 'sim_flicker') and not network.startswith('files='):
         die(f'case {case!r}: unknown network {network!r}')
-    if gate not in ('gate', 'nogate') or len(parts) > 3:
-        die(f'case {case!r}: the third field can only be "nogate"')
+    if gate not in GATES or len(parts) > 3:
+        die(f'case {case!r}: the third field can only be "nogate" or "mdigate"')
+    if gate != 'gate' and variant == 'baseline':
+        die(f'case {case!r}: the baseline has no gate')
     return variant, network, gate
 
 
@@ -190,8 +195,7 @@ class Batch:
             keys += ['depth_source: files', f'depth_folder: {network[6:]}']
         else:
             keys += ['depth_source: none']
-        if gate == 'nogate':
-            keys.append('variance_gate: 0')
+        keys += GATES[gate]
         keys += [kv.replace('=', ': ', 1) for kv in self.sets]
         with open(self.config) as f:
             base = f.read()
@@ -323,7 +327,8 @@ def merge(out):
     rows = []
     for dirpath, _, files in sorted(os.walk(os.path.join(out, 'runs'))):
         if 'result.json' in files:
-            rows.append(json.load(open(os.path.join(dirpath, 'result.json'))))
+            with open(os.path.join(dirpath, 'result.json')) as f:
+                rows.append(json.load(f))
     rows.sort(key=lambda r: (r['sequence'], r['variant'], r['network'], r['gate'], r['seed']))
     with open(os.path.join(out, 'results.csv.tmp'), 'w', newline='') as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction='ignore')

@@ -15,6 +15,8 @@ features and depth priors per frame, for one seed.
 import argparse, csv, math, os, statistics, sys
 from collections import defaultdict
 
+GATE_ORDER = ['gate', 'mdigate', 'nogate']  # batch.py's third case field, in table order
+
 
 def num(x):
     try:
@@ -32,7 +34,7 @@ def case_name(r):
     if r['variant'] == 'baseline':
         return 'baseline'
     c = f"{r['variant']}:{r['network']}"
-    return c + (':nogate' if r['gate'] == 'nogate' else '')
+    return c + ('' if r['gate'] == 'gate' else ':' + r['gate'])
 
 
 def load(out):
@@ -65,7 +67,7 @@ def tables(rows, baseline):
         order.setdefault(case_name(r), (
             case_name(r) != baseline,
             nets.index(r['network']) if r['network'] in nets else len(nets), r['network'],
-            r['gate'] == 'nogate',
+            GATE_ORDER.index(r['gate']) if r['gate'] in GATE_ORDER else len(GATE_ORDER),
             variants.index(r['variant']) if r['variant'] in variants else len(variants)))
     cases = sorted(order, key=lambda c: order[c])
     cell = defaultdict(list)

@@ -664,6 +664,52 @@ TEST(DepthPriorsInEstimator, GateDropsFlickeringPriors) {
   EXPECT_GT(ungated.max_position_error_m, 5.0 * gated.max_position_error_m);
 }
 
+// mdi_gate (not in the paper): MDI places a feature only when its aligned predictions pass the
+// variance gate. With maps whose affine relation to inverse depth changes every frame, the gate
+// refuses most of MDI's placements (they would sit at depths the next map contradicts); with
+// exact maps it keeps nearly all of them. MDI only, so the difference is the initializations'.
+TEST(DepthPriorsInEstimator, MdiGateRefusesFlickeringMapsAndKeepsExactOnes) {
+  std::vector<std::pair<double, double>> flicker;
+  std::mt19937 g(11);
+  std::uniform_real_distribution<double> scale(1.0, 3.0), shift(0.0, 0.2);
+  for (int k = 0; k < 200; ++k) {
+    const double a = scale(g);
+    flicker.emplace_back(a, shift(g));
+  }
+  auto run = [&](bool flickering, bool mdi_gate, RunStats* st) {
+    Scene scene;
+    scene.pixel_noise_px = 0.5;
+    EstimatorOptions opt = DepthOptions(scene, true, false, false);
+    opt.depth.mdi_gate = mdi_gate;
+    SlidingWindowEstimator est(opt, InitializerOptions{}, GroundTruthInit(scene));
+    RunConfig cfg;
+    cfg.timing = MapTiming::kBeforeFrame;
+    if (flickering) cfg.affine = [&](int k) { return flicker.at(static_cast<size_t>(k)); };
+    *st = RunSequence(&est, &scene, cfg);
+  };
+  RunStats exact, exact_gated, flick, flick_gated;
+  run(false, false, &exact);
+  run(false, true, &exact_gated);
+  run(true, false, &flick);
+  run(true, true, &flick_gated);
+  const long n_exact = Totals(exact, 0.0).mdi, n_exact_gated = Totals(exact_gated, 0.0).mdi;
+  const long n_flick = Totals(flick, 0.0).mdi, n_flick_gated = Totals(flick_gated, 0.0).mdi;
+  for (RunStats* st : {&exact, &exact_gated, &flick, &flick_gated}) st->Summarize(1.5);
+  std::printf("mdi_gate: MDI placements exact maps %ld (gate %ld), flickering maps %ld (gate "
+              "%ld); from 1.5 s max |dp| %.4f / %.4f / %.4f / %.4f m\n",
+              n_exact, n_exact_gated, n_flick, n_flick_gated, exact.max_position_error_m,
+              exact_gated.max_position_error_m, flick.max_position_error_m,
+              flick_gated.max_position_error_m);
+  for (const RunStats* st : {&exact, &exact_gated, &flick, &flick_gated})
+    EXPECT_EQ(st->failures, 0);
+  ASSERT_GT(n_exact, 100);
+  ASSERT_GT(n_flick, 100);
+  // Measured: exact maps 492 placements, 485 with the gate; flickering maps 417, 89 with it.
+  EXPECT_GT(n_exact_gated, n_exact * 9 / 10);  // exact maps agree with themselves
+  EXPECT_LT(n_flick_gated, n_flick / 3);       // flickering ones do not
+  EXPECT_LT(flick_gated.max_position_error_m, 0.05);  // the clean bound of MdiInitializesNewFeatures
+}
+
 // Ordinal hinges with exact maps: the estimator adds pairs, and the order the network states is
 // the true one, so the hinges are inactive at the ground-truth depths and the solution is the
 // baseline's. The estimator's pairs are not visible from outside; after every frame the test

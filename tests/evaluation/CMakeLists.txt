@@ -20,3 +20,8 @@ if(TARGET mdevio_eval)
       LABELS data TIMEOUT 60)
   endif()
 endif()
+
+# The batch runner's tables and merge (scripts/batch.py, scripts/batch_report.py; standard library).
+add_test(NAME batch_tables
+         COMMAND python3 -W error::ResourceWarning ${CMAKE_CURRENT_SOURCE_DIR}/test_batch_tables.py)
+set_tests_properties(batch_tables PROPERTIES LABELS unit TIMEOUT 60)
