@@ -11,6 +11,7 @@ add_library(mdevio_frontend
   src/depth_map.cpp
   src/depth_sampling.cpp
   src/dift.cpp
+  src/occlusion_edges.cpp
   src/fundamental_rejection.cpp
   src/shi_tomasi_detector.cpp
   src/klt_tracker_options.cpp

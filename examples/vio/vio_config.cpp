@@ -113,7 +113,7 @@ bool IsDepthKey(const std::string& key) {
   for (const char* prefix : {"depth_", "onnx_", "alignment_", "ordinal_"})
     if (key.rfind(prefix, 0) == 0) return true;
   for (const char* k : {"variance_gate", "sigma2_thresh", "gate_gamma", "mdi_tau", "mdi_gate",
-                        "max_ordinal_pairs"})
+                        "max_ordinal_pairs", "dift_edge_ratio", "dift_edge_radius"})
     if (key == k) return true;
   return false;
 }
@@ -409,6 +409,12 @@ VioConfig LoadVioConfig(const std::string& file) {
       c.tracker.ransac.threshold_px = Positive(v, file, key);
     } else if (key == "equalize") {
       c.tracker.equalize = Flag(v, file, key);
+    } else if (key == "dift_edge_ratio") {
+      c.tracker.occlusion_edges.ratio = NonNegative(v, file, key);
+      if (c.tracker.occlusion_edges.ratio > 10.0) ConfigError(file, key, "must be in [0, 10]");
+    } else if (key == "dift_edge_radius") {
+      c.tracker.occlusion_edges.radius_px = Integer(v, file, key, 1);
+      if (c.tracker.occlusion_edges.radius_px > 20) ConfigError(file, key, "must be in [1, 20] px");
     } else if (key == "keyframe_parallax") {
       e.features.keyframe_parallax_px = Positive(v, file, key);
     } else if (key == "min_triangulation_angle") {

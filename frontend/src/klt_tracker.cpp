@@ -21,10 +21,12 @@ namespace mdevio {
 struct KltTracker::State {
   explicit State(const KltTrackerOptions& o)
       : dift(o.dift),
+        edges(o.occlusion_edges),
         detector(ShiTomasiOptions{o.corner_quality, o.min_distance_px, o.corner_block_size,
                                   o.corner_min_eigenvalue}) {}
 
   DiftComposer dift;
+  OcclusionEdgeMasker edges;
   ShiTomasiDetector detector;
   cv::Ptr<cv::CLAHE> clahe;
 
@@ -45,12 +47,12 @@ struct KltTracker::State {
   std::vector<cv::Point2d> prev_xy;
 
   // Per-frame scratch, reused.
-  std::vector<cv::Point2f> cur_px, back_px, new_px, ransac_a, ransac_b;
+  std::vector<cv::Point2f> cur_px, back_px, new_px, edge_px, ransac_a, ransac_b;
   std::vector<cv::Point2d> cur_xy;
   std::vector<unsigned char> status, back_status, keep;
   std::vector<float> lk_error;
   std::vector<std::size_t> order;
-  cv::Mat mask;
+  cv::Mat mask, edge_mask;
 
   FeatureFrame out;
   KltStageTimes times;
@@ -303,17 +305,36 @@ const FeatureFrame& KltTracker::Track(std::int64_t t_ns, const cv::Mat& image,
 
   // ---- 5. New corners.
   const int n_new = o.max_features - static_cast<int>(s.ids.size());
-  s.new_px.clear();
-  if (n_new > 0) {
+  auto detect = [&](const cv::Mat& mask, int n, std::vector<cv::Point2f>* px) {
     if (!o.equalize) {
-      s.detector.Detect(s.tracking, s.mask, n_new, &s.new_px);
+      s.detector.Detect(s.tracking, mask, n, px);
     } else if (!o.detect_on_equalized) {
-      s.detector.Detect(*base, s.mask, n_new, &s.new_px);
+      s.detector.Detect(*base, mask, n, px);
     } else {
       // Ranked on the CLAHE image, floored on the unequalized one (CLAHE's grey levels are not
       // absolute: it stretches noise on a blank wall to full contrast).
-      s.detector.Detect(s.tracking, *base, s.mask, n_new, &s.new_px);
+      s.detector.Detect(s.tracking, *base, mask, n, px);
     }
+  };
+  s.new_px.clear();
+  if (n_new > 0 && o.occlusion_edges.ratio > 0.0 && !depth.empty()) {
+    // Away from the map's occlusion edges first; corners on them only where nothing else is
+    // left (on a blank wall they may be all there is).
+    s.edges.Compute(depth, o.depth_kind, size, &s.edge_mask);
+    cv::bitwise_and(s.mask, s.edge_mask, s.edge_mask);
+    detect(s.edge_mask, n_new, &s.new_px);
+    const int rest = n_new - static_cast<int>(s.new_px.size());
+    if (rest > 0) {
+      for (const cv::Point2f& p : s.new_px) {
+        if (radius > 0)
+          cv::circle(s.mask, cv::Point(cvRound(p.x), cvRound(p.y)), radius, cv::Scalar(0),
+                     cv::FILLED);
+      }
+      detect(s.mask, rest, &s.edge_px);
+      s.new_px.insert(s.new_px.end(), s.edge_px.begin(), s.edge_px.end());
+    }
+  } else if (n_new > 0) {
+    detect(s.mask, n_new, &s.new_px);
   }
   const std::size_t n_kept = s.ids.size();
   for (const cv::Point2f& p : s.new_px) {

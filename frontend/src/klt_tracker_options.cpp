@@ -42,6 +42,7 @@ void KltTrackerOptions::Validate() const {
   if (clahe_tile_grid <= 0) Fail("clahe_tile_grid", clahe_tile_grid, "must be > 0");
   ransac.Validate();
   dift.Validate();
+  occlusion_edges.Validate();
 }
 
 std::ostream& operator<<(std::ostream& os, const KltTrackerOptions& o) {
@@ -53,7 +54,9 @@ std::ostream& operator<<(std::ostream& os, const KltTrackerOptions& o) {
      << " ransac.threshold_px=" << o.ransac.threshold_px << " equalize=" << o.equalize
      << " depth_kind=" << (o.depth_kind == DepthKind::kInverse ? "inverse" : "metric")
      << " dift.enabled=" << o.dift.enabled
-     << " dift.variant=" << (o.dift.variant == DiftVariant::kInverse ? "inverse" : "metric") << "}";
+     << " dift.variant=" << (o.dift.variant == DiftVariant::kInverse ? "inverse" : "metric")
+     << " occlusion_edges.ratio=" << o.occlusion_edges.ratio
+     << " occlusion_edges.radius_px=" << o.occlusion_edges.radius_px << "}";
   return os;
 }
 

@@ -3,7 +3,7 @@
 # and synthetic images are linked here (the frontend links them privately).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
 foreach(t test_camera_models test_depth_sampling test_dift test_fundamental_rejection
-          test_shi_tomasi_detector test_klt_tracker)
+          test_shi_tomasi_detector test_klt_tracker test_occlusion_edges)
   mdevio_add_test(${t} mdevio::frontend opencv_imgproc opencv_calib3d)
 endforeach()
 # Real EuRoC images from ../shared/data (skips when absent).

@@ -443,6 +443,73 @@ TEST(KltTracker, DiftComposesTheTrackingImageAndFindsCornersOnFlatTexture) {
   EXPECT_LT(Median(err), 0.1);
 }
 
+// Near squares (inverse depth 1) on a far background (0.25): every square's rim is an occlusion
+// edge, and its corners are strong corners of the DIFT composition.
+cv::Mat SquaresDepth() {
+  cv::Mat d(kH, kW, CV_32FC1, cv::Scalar(0.25f));
+  for (int y = 40; y + 40 <= kH; y += 100)
+    for (int x = 40; x + 40 <= kW; x += 100) d(cv::Rect(x, y, 40, 40)).setTo(1.0f);
+  return d;
+}
+
+// Features of `f` whose 7x7 neighbourhood in `depth` holds both depths (on a rim, as the
+// occlusion mask with radius 3 sees it).
+int OnRims(const FeatureFrame& f, const cv::Mat& depth) {
+  int n = 0;
+  for (const TrackedFeature& x : f.features) {
+    const int u = static_cast<int>(std::lround(x.pixel.x()));
+    const int v = static_cast<int>(std::lround(x.pixel.y()));
+    double lo = 0, hi = 0;
+    const cv::Rect win = cv::Rect(u - 3, v - 3, 7, 7) & cv::Rect(0, 0, depth.cols, depth.rows);
+    cv::minMaxLoc(depth(win), &lo, &hi);
+    n += hi > lo ? 1 : 0;
+  }
+  return n;
+}
+
+TEST(KltTracker, NewCornersAvoidOcclusionEdgesUnlessNothingElseIsLeft) {
+  const cv::Mat depth = SquaresDepth();
+  KltTrackerOptions o;
+  o.dift.enabled = true;
+  KltTrackerOptions masked = o;
+  masked.occlusion_edges.ratio = 0.2;  // a jump of 4x: edges within 3 px of every rim
+  // Textured image: plenty of corners away from the rims.
+  const cv::Mat tex = Crop(MakeTexture(cv::Size(kW + 200, kH + 200), 4), {30, 30});
+  KltTracker plain_t(o, TestCamera()), masked_t(masked, TestCamera());
+  const FeatureFrame a = plain_t.TrackFrame(0, tex, depth);
+  const FeatureFrame b = masked_t.TrackFrame(0, tex, depth);
+  const int rims_plain = OnRims(a, depth), rims_masked = OnRims(b, depth);
+  std::cout << "[measured] textured image, DIFT on square depth edges: " << a.features.size()
+            << " features, " << rims_plain << " on rims; with the occlusion mask "
+            << b.features.size() << ", " << rims_masked << " on rims\n";
+  // Measured: 93 of 150 on rims without the mask (the composition's depth corners win even on
+  // texture), 0 of 150 with it.
+  EXPECT_GE(rims_plain, 30);
+  EXPECT_EQ(rims_masked, 0);
+  EXPECT_EQ(b.features.size(), a.features.size());  // found elsewhere instead
+
+  // Flat image: the rims' corners are all there is, so the mask falls back to them.
+  o.equalize = masked.equalize = false;
+  o.corner_min_eigenvalue = masked.corner_min_eigenvalue = 0.0;  // see the DIFT wiring test
+  const cv::Mat flat(kH, kW, CV_8UC1, cv::Scalar(120));
+  KltTracker plain_f(o, TestCamera()), masked_f(masked, TestCamera());
+  const FeatureFrame c = plain_f.TrackFrame(0, flat, depth);
+  const FeatureFrame d = masked_f.TrackFrame(0, flat, depth);
+  std::cout << "[measured] flat image: " << c.features.size() << " features without the mask, "
+            << d.features.size() << " with it\n";
+  ASSERT_GE(c.features.size(), 20u);
+  EXPECT_EQ(d.features.size(), c.features.size());
+  EXPECT_EQ(OnRims(d, depth), static_cast<int>(d.features.size()));
+
+  // No map, no mask: the option changes nothing without depth.
+  KltTracker plain_n(o, TestCamera()), masked_n(masked, TestCamera());
+  const FeatureFrame e = plain_n.TrackFrame(0, tex, cv::Mat());
+  const FeatureFrame g = masked_n.TrackFrame(0, tex, cv::Mat());
+  ASSERT_EQ(e.features.size(), g.features.size());
+  for (std::size_t i = 0; i < e.features.size(); ++i)
+    EXPECT_EQ(e.features[i].pixel, g.features[i].pixel);
+}
+
 TEST(KltTracker, DepthValuesAreSampledAndNaNRegionsGiveNaN) {
   const cv::Mat big = MakeTexture(cv::Size(kW + 200, kH + 200), 10);
   // Inverse depth map at half resolution; its left half is NaN.

@@ -8,6 +8,7 @@
 #include "mdevio/frontend/depth_map.h"
 #include "mdevio/frontend/depth_sampling.h"
 #include "mdevio/frontend/dift.h"
+#include "mdevio/frontend/occlusion_edges.h"
 #include "mdevio/frontend/fundamental_rejection.h"
 
 namespace mdevio {
@@ -59,6 +60,8 @@ struct KltTrackerOptions {
 
   // Depth-Injected Feature Tracking; dift.enabled is the one switch.
   DiftOptions dift;
+  // With a depth map given: no new corners on its occlusion edges (off at ratio 0).
+  OcclusionEdgeOptions occlusion_edges;
 
   // Throws std::invalid_argument naming the field.
   void Validate() const;
