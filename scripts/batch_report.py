@@ -74,10 +74,13 @@ def tables(rows, baseline):
     for r in rows:
         cell[(case_name(r), r['sequence'])].append(r)
 
+    def run_values(runs):  # a diverged run counts as infinite
+        return [math.inf if r['diverged'] == '1' or r['status'] != 'ok' else num(r['ate_sim3_m'])
+                for r in runs]
+
     def ate(c, s):
         runs = cell.get((c, s), [])
-        vals = [math.inf if r['diverged'] == '1' or r['status'] != 'ok' else num(r['ate_sim3_m'])
-                for r in runs]
+        vals = run_values(runs)
         return (statistics.median(vals) if vals else math.nan), len(runs), \
             sum(1 for v in vals if math.isinf(v))
 
@@ -108,6 +111,32 @@ def tables(rows, baseline):
         ch = '' if c == baseline or base_avg is None or math.isnan(avg) or not base_avg \
             else f'{100 * (avg / base_avg - 1):+.1f}%'
         lines.append(f'| {c} | ' + ' | '.join(cells) + f' | {fmt(avg)} | {ch} |')
+
+    # The same seeds paired: run-to-run spread is large (one changed feature track changes the
+    # whole trajectory), and pairing a case's run with the baseline's on the same sequence and
+    # seed removes the part the sequence itself causes.
+    def paired(c, s):
+        base = {r['seed']: v for r, v in zip(cell.get((baseline, s), []),
+                                              run_values(cell.get((baseline, s), [])))}
+        ratios = [v / base[r['seed']] for r, v in zip(cell.get((c, s), []),
+                                                      run_values(cell.get((c, s), [])))
+                  if r['seed'] in base and math.isfinite(base[r['seed']]) and base[r['seed']] > 0]
+        if not ratios:
+            return '-'
+        better = sum(1 for q in ratios if q < 1.0)
+        pct = lambda q: 'X' if math.isinf(q) else f'{100 * (q - 1):+.0f}%'
+        return (f'{pct(statistics.median(ratios))} [{pct(min(ratios))}, {pct(max(ratios))}] '
+                f'{better}/{len(ratios)}')
+
+    lines.append('\n## Change against the baseline, seed by seed\n')
+    lines.append('Per cell: the median over seeds of ATE(case) / ATE(baseline) - 1 on the same '
+                 'sequence and seed, [smallest, largest], then the seeds where the case was '
+                 'better / the seeds compared (X: the case diverged where the baseline did not).\n')
+    lines.append('| case | ' + ' | '.join(seqs) + ' |')
+    lines.append('|---' * (len(seqs) + 1) + '|')
+    for c in cases:
+        if c != baseline:
+            lines.append(f'| {c} | ' + ' | '.join(paired(c, s) for s in seqs) + ' |')
 
     def per_cell_table(title, key, spec, note):
         lines.append(f'\n## {title}\n')

@@ -59,6 +59,19 @@ class Tables(unittest.TestCase):
         # seqC: median of 0.02, 0.03, inf is 0.03 (-25 % against 0.04), one X.
         self.assertEqual(dr[2], '0.0300 (-25%) <sub>3/1</sub>')
 
+    def test_paired_changes_compare_the_same_seeds(self):
+        text, _, _ = batch_report.tables(self.rows, 'baseline')
+        paired = text[text.index('seed by seed'):]
+        dr = rows_of(paired, 'dr_mdi:sim_stable')
+        # seqA ratios 0.10/0.10, 0.15/0.20, 0.40/0.30: median 1, one better of three (the
+        # medians' ratio, 0.15/0.20, says -25 %).
+        self.assertEqual(dr[0], '+0% [-25%, +33%] 1/3')
+        # seqB: 0.04/0.05 and two divergences: the median is X.
+        self.assertEqual(dr[1], 'X [-20%, X] 1/3')
+        # seqC: 0.02/0.04, 0.03/0.04 and a divergence.
+        self.assertEqual(dr[2], '-25% [-50%, X] 2/3')
+        self.assertNotIn('| baseline |', paired.split('\n## ')[0])
+
     def test_averages_leave_out_sequences_where_a_case_diverged(self):
         text, _, _ = batch_report.tables(self.rows, 'baseline')
         self.assertIn('Average: over seqA, seqC (sequences where no case diverged)', text)
