@@ -38,7 +38,10 @@ SIM_LATENCY = {'sim_stable': 0.044, 'sim_flicker': 0.012}  # the simulated netwo
 DEFAULT_CASES = ('baseline mdi:sim_stable dr_mdi:sim_stable orc_mdi:sim_stable '
                  'dr_orc_mdi:sim_stable inverse_dift:sim_stable metric_dift:sim_stable '
                  'mdi:sim_flicker dr_mdi:sim_flicker orc_mdi:sim_flicker dr_orc_mdi:sim_flicker '
-                 'dr_mdi:sim_flicker:nogate dr_orc_mdi:sim_flicker:nogate')
+                 'dr_mdi:sim_flicker:nogate dr_orc_mdi:sim_flicker:nogate '
+                 'mdi:sim_stable:mdigate dr_mdi:sim_stable:mdigate mdi:sim_flicker:mdigate '
+                 'dr_mdi:sim_flicker:mdigate orc_mdi:sim_flicker:mdigate '
+                 'dr_orc_mdi:sim_flicker:mdigate')
 # The third field of a case: the variance gate as configured, off, or also on MDI's initializations.
 GATES = {'gate': [], 'nogate': ['variance_gate: 0'], 'mdigate': ['variance_gate: 1', 'mdi_gate: 1']}
 SCALE_WINDOW_S = 3.0  # the scale at initialization / at the end: Sim(3) over this much estimate
