@@ -38,8 +38,8 @@ elif [ "${MDEVIO_ASAN_ALL:-0}" = "0" ]; then
   targets=(test_so3 test_imu_preintegration test_imu_factor test_reprojection_factor
     test_depth_prior_factor test_ordinal_hinge_factor test_marginalization test_factor_graph_solve
     test_camera_models test_depth_sampling test_dift test_dift_on_tartanair
-    test_fundamental_rejection test_klt_tracker test_shi_tomasi_detector test_tracker_on_euroc
-    test_text_table test_euroc_reader test_euroc_writer test_depth_map_io test_tartanair_reader
+    test_fundamental_rejection test_klt_tracker test_occlusion_edges test_shi_tomasi_detector
+    test_tracker_on_euroc test_text_table test_euroc_reader test_euroc_writer test_depth_map_io test_tartanair_reader
     test_m3ed_reader test_alignment test_association test_ate test_rpe test_trajectory_io
     test_evo_oracle test_depth_worker test_affine_alignment test_mde_depth_initialization
     test_ordinal_pair_selection test_vio_config test_imu_noise_convention test_fuzz_regressions)
