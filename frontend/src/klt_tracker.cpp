@@ -325,8 +325,8 @@ const FeatureFrame& KltTracker::Track(std::int64_t t_ns, const cv::Mat& image,
     detect(s.edge_mask, n_new, &s.new_px);
     const int rest = n_new - static_cast<int>(s.new_px.size());
     if (rest > 0) {
-      for (const cv::Point2f& p : s.new_px) {
-        if (radius > 0)
+      if (radius > 0) {
+        for (const cv::Point2f& p : s.new_px)
           cv::circle(s.mask, cv::Point(cvRound(p.x), cvRound(p.y)), radius, cv::Scalar(0),
                      cv::FILLED);
       }

@@ -614,10 +614,9 @@ TEST(DepthPriorsInEstimator, CorrelatedErrorPriorsOnlyComplementGeometry) {
   EXPECT_LT(complement.mean_position_error_m, 1.1 * none.mean_position_error_m + 0.001);
 }
 
-// A flickering network: every frame its own scale a_k in [1, 3] and shift b_k in [0, 0.2]. A
-// track's aligned predictions then disagree across the window, and the variance gate drops
-// their priors; with the gate off every feature with a network value at its anchor gets one.
-TEST(DepthPriorsInEstimator, GateDropsFlickeringPriors) {
+// A flickering network's affine per frame k (200 frames): scale a_k in [1, 3], shift b_k in
+// [0, 0.2], drawn independently every frame (fixed seed).
+std::vector<std::pair<double, double>> FlickeringAffine() {
   std::vector<std::pair<double, double>> affine;
   std::mt19937 g(11);
   std::uniform_real_distribution<double> scale(1.0, 3.0), shift(0.0, 0.2);
@@ -625,6 +624,14 @@ TEST(DepthPriorsInEstimator, GateDropsFlickeringPriors) {
     const double a = scale(g);
     affine.emplace_back(a, shift(g));
   }
+  return affine;
+}
+
+// A flickering network: every frame its own scale a_k in [1, 3] and shift b_k in [0, 0.2]. A
+// track's aligned predictions then disagree across the window, and the variance gate drops
+// their priors; with the gate off every feature with a network value at its anchor gets one.
+TEST(DepthPriorsInEstimator, GateDropsFlickeringPriors) {
+  const std::vector<std::pair<double, double>> affine = FlickeringAffine();
   auto run = [&](bool depth_on, bool gate, RunStats* st) {
     Scene scene;
     scene.pixel_noise_px = 0.5;
@@ -669,13 +676,7 @@ TEST(DepthPriorsInEstimator, GateDropsFlickeringPriors) {
 // refuses most of MDI's placements (they would sit at depths the next map contradicts); with
 // exact maps it keeps nearly all of them. MDI only, so the difference is the initializations'.
 TEST(DepthPriorsInEstimator, MdiGateRefusesFlickeringMapsAndKeepsExactOnes) {
-  std::vector<std::pair<double, double>> flicker;
-  std::mt19937 g(11);
-  std::uniform_real_distribution<double> scale(1.0, 3.0), shift(0.0, 0.2);
-  for (int k = 0; k < 200; ++k) {
-    const double a = scale(g);
-    flicker.emplace_back(a, shift(g));
-  }
+  const std::vector<std::pair<double, double>> flicker = FlickeringAffine();
   auto run = [&](bool flickering, bool mdi_gate, RunStats* st) {
     Scene scene;
     scene.pixel_noise_px = 0.5;
