@@ -498,6 +498,18 @@ TEST(VioConfig, EmptyFileGivesDefaults) {
   EXPECT_EQ(c.estimator.window_size, backend::EstimatorOptions{}.window_size);
 }
 
+TEST(VioConfig, DiftEdgeAndMdiGateKeysReachTheirOptions) {
+  test::TempDir dir;
+  const VioConfig d = LoadVioConfig(Write(dir, ""));
+  EXPECT_EQ(d.tracker.occlusion_edges.ratio, 0.0);  // off: the paper's DIFT
+  EXPECT_FALSE(d.estimator.depth.mdi_gate);
+  const VioConfig c =
+      LoadVioConfig(Write(dir, "dift_edge_ratio: 0.2\ndift_edge_radius: 5\nmdi_gate: 1\n"));
+  EXPECT_EQ(c.tracker.occlusion_edges.ratio, 0.2);
+  EXPECT_EQ(c.tracker.occlusion_edges.radius_px, 5);
+  EXPECT_TRUE(c.estimator.depth.mdi_gate);
+}
+
 TEST(VioConfig, BadFilesAndValuesNameTheFileAndKey) {
   ExpectError("max_cnt: 150\nmax_cntt: 3\n", "'max_cntt': unknown key");
   ExpectError("max_cnt: -3\n", "'max_cnt'");
@@ -525,6 +537,11 @@ TEST(VioConfig, BadFilesAndValuesNameTheFileAndKey) {
   ExpectError("image_width: 752\n", "together");
   ExpectError("projection_parameters: {fx: 400, fy: 400, cx: 300}\n",
               "'projection_parameters.cy': missing");
+  ExpectError("dift_edge_ratio: -0.1\n", "'dift_edge_ratio'");
+  ExpectError("dift_edge_ratio: 11\n", "'dift_edge_ratio': must be in [0, 10]");
+  ExpectError("dift_edge_radius: 0\n", "'dift_edge_radius'");
+  ExpectError("dift_edge_radius: 21\n", "'dift_edge_radius': must be in [1, 20] px");
+  ExpectError("mdi_gate: 2\n", "'mdi_gate'");
   ExpectError("max_cnt: [1, 2\n", "YAML parse error");
   ExpectError("- 1\n- 2\n", "must be a YAML map");
   try {
