@@ -3,17 +3,37 @@
 # injected fault must finish (exit 0: initialized; never a crash or a hang, the ctest timeout
 # catches those), say what happened (EXPECT: an extended regex its log must match), and keep
 # the Sim(3) ATE RMSE below MAX_ATE_M.
-#   vio_fault.sh MDEVIO_VIO MDEVIO_EVAL CONFIG WORK_DIR PRESET SEED DURATION_S MAX_ATE_M EXPECT
-#                [mdevio_vio arguments: --fault ..., --variant ...]
+#   vio_fault.sh MDEVIO_VIO MDEVIO_EVAL CONFIG WORK_DIR SOURCE SEED DURATION_S MAX_ATE_M EXPECT
+#                [--key "name: value" ...] [mdevio_vio arguments: --fault ..., --variant ...]
+# SOURCE: a simulator preset (rendered on the fly with SEED and DURATION_S) or a rendered EuRoC
+# folder (DURATION_S is then the render's; SEED still seeds the faults). --key appends a line to a
+# copy of CONFIG.
 set -euo pipefail
-[[ $# -ge 9 ]] || { sed -n '2,7p' "$0" >&2; exit 2; }
-vio="$1" eval="$2" config="$3" work="$4" preset="$5" seed="$6" duration="$7" max_ate="$8"
+[[ $# -ge 9 ]] || { sed -n '2,10p' "$0" >&2; exit 2; }
+vio="$1" eval="$2" config="$3" work="$4" source="$5" seed="$6" duration="$7" max_ate="$8"
 expect="$9"
 shift 9
 rm -rf "$work" && mkdir -p "$work"
+cp "$config" "$work/config.yaml"
+args=()
+while [[ $# -gt 0 ]]; do
+  if [[ "$1" == --key ]]; then
+    [[ $# -ge 2 ]] || { echo "vio_fault: --key needs a value" >&2; exit 2; }
+    printf '%s\n' "$2" >>"$work/config.yaml"
+    shift 2
+  else
+    args+=("$1")
+    shift
+  fi
+done
+if [[ -d "$source" ]]; then
+  input=(--euroc "$source" --seed "$seed")  # the seed of the faults
+else
+  input=(--sim "$source" --seed "$seed" --duration "$duration")
+fi
 status=0
-"$vio" --sim "$preset" --seed "$seed" --duration "$duration" --config "$config" --quiet \
-  --out "$work/traj.txt" --gt-out "$work/gt.txt" "$@" >"$work/vio.log" 2>&1 || status=$?
+"$vio" "${input[@]}" --config "$work/config.yaml" --quiet --out "$work/traj.txt" \
+  --gt-out "$work/gt.txt" "${args[@]}" >"$work/vio.log" 2>&1 || status=$?
 cat "$work/vio.log"
 if [[ $status -ne 0 ]]; then
   echo "vio_fault: mdevio_vio exited with $status" >&2
