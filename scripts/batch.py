@@ -9,9 +9,10 @@
 
 Sequences are simulator presets (rich_handheld, ...; `mdevio_simulate --list`) or dataset
 folders as READER:PATH (euroc:/data/V1_01_easy, tartan:/data/P0001, m3ed:/data/x.h5). A case is
-VARIANT[:NETWORK[:GATE]]: baseline, mdi:sim_stable, dr_mdi:sim_flicker:nogate (variance gate
-off), dr_mdi:sim_flicker:mdigate (the gate on MDI's initializations too, `mdi_gate: 1`),
-dr_mdi:files=mav0/depth_dav2 (precomputed maps in a folder relative to the sequence).
+VARIANT[:NETWORK[:GATE]]: baseline, mdi:sim_stable, dr_mdi:sim_flicker:nogate (the variance
+gate off, on r_D and on MDI), dr_mdi:sim_flicker:papergate (the paper's gate: on r_D only,
+`mdi_gate: 0`), dr_mdi:files=mav0/depth_dav2 (precomputed maps in a folder relative to the
+sequence).
 sim_stable / sim_flicker on a preset use the maps the simulator rendered with it, delivered
 with the network's latency in dataset time (44 / 12 ms, docs/simulated_depth_networks.md).
 
@@ -39,11 +40,13 @@ DEFAULT_CASES = ('baseline mdi:sim_stable dr_mdi:sim_stable orc_mdi:sim_stable '
                  'dr_orc_mdi:sim_stable inverse_dift:sim_stable metric_dift:sim_stable '
                  'mdi:sim_flicker dr_mdi:sim_flicker orc_mdi:sim_flicker dr_orc_mdi:sim_flicker '
                  'dr_mdi:sim_flicker:nogate dr_orc_mdi:sim_flicker:nogate '
-                 'mdi:sim_stable:mdigate dr_mdi:sim_stable:mdigate mdi:sim_flicker:mdigate '
-                 'dr_mdi:sim_flicker:mdigate orc_mdi:sim_flicker:mdigate '
-                 'dr_orc_mdi:sim_flicker:mdigate')
-# The third field of a case: the variance gate as configured, off, or also on MDI's initializations.
-GATES = {'gate': [], 'nogate': ['variance_gate: 0'], 'mdigate': ['variance_gate: 1', 'mdi_gate: 1']}
+                 'mdi:sim_stable:papergate dr_mdi:sim_stable:papergate '
+                 'mdi:sim_flicker:papergate dr_mdi:sim_flicker:papergate '
+                 'orc_mdi:sim_flicker:papergate dr_orc_mdi:sim_flicker:papergate')
+# The third field of a case: the variance gate as configured (on r_D and on MDI), off, or only
+# on r_D as in the paper.
+GATES = {'gate': [], 'nogate': ['variance_gate: 0', 'mdi_gate: 0'],
+         'papergate': ['variance_gate: 1', 'mdi_gate: 0']}
 SCALE_WINDOW_S = 3.0  # the scale at initialization / at the end: Sim(3) over this much estimate
 COLUMNS = ['sequence', 'variant', 'network', 'gate', 'seed', 'status', 'diverged', 'ate_sim3_m',
            'ate_se3_m', 'rpe_10m_m', 'scale_sim3', 'scale_err_init', 'scale_err_end', 'path_m',
@@ -86,7 +89,7 @@ def parse_case(case):
     if network not in ('none', 'sim_stable', 'sim_flicker') and not network.startswith('files='):
         die(f'case {case!r}: unknown network {network!r}')
     if gate not in GATES or len(parts) > 3:
-        die(f'case {case!r}: the third field can only be "nogate" or "mdigate"')
+        die(f'case {case!r}: the third field can only be "nogate" or "papergate"')
     if gate != 'gate' and variant == 'baseline':
         die(f'case {case!r}: the baseline has no gate')
     return variant, network, gate

@@ -15,7 +15,7 @@ features and depth priors per frame, for one seed.
 import argparse, csv, math, os, statistics, sys
 from collections import defaultdict
 
-GATE_ORDER = ['gate', 'mdigate', 'nogate']  # batch.py's third case field, in table order
+GATE_ORDER = ['gate', 'papergate', 'nogate']  # batch.py's third case field, in table order
 
 
 def num(x):

@@ -20,11 +20,10 @@
 #include "mdevio/factors/imu_preintegration.h"
 #include "mdevio/frontend/camera_config.h"
 #include "mdevio/frontend/klt_tracker_options.h"
+#include "variant.h"
 
 namespace mdevio::vio {
 
-// The paper's integration variants (each one switch; docs/depth.md).
-enum class Variant { kBaseline, kMdi, kDrMdi, kOrcMdi, kDrOrcMdi, kInverseDift, kMetricDift };
 // "baseline", "mdi", "dr_mdi", "orc_mdi", "dr_orc_mdi", "inverse_dift", "metric_dift".
 const char* VariantName(Variant v);
 // Throws std::invalid_argument listing the names.

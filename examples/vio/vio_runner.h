@@ -4,7 +4,7 @@
 
 #include <optional>
 
-#include "vio_config.h"
+#include "variant.h"
 
 namespace mdevio::vio {
 

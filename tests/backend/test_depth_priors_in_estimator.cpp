@@ -666,8 +666,8 @@ TEST(DepthPriorsInEstimator, GateDropsFlickeringPriors) {
   EXPECT_GT(du.depth_priors, 10 * std::max<long>(dg.depth_priors, 1));
   EXPECT_LT(gated.max_position_error_m, 1.2 * base.max_position_error_m + 0.005);
   // Without the gate the flickering priors pull the depths, hence the trajectory, away.
-  // Measured: gate on 135 priors, 18773 gated out, max 1.09 cm (baseline 1.12 cm); gate off
-  // 18867 priors, 0 gated out, max 31 cm.
+  // Measured: gate on 135 priors, 18772 gated out, max 1.09 cm (baseline 1.12 cm); gate off
+  // 9348 priors, 0 gated out, max 7.1 cm (31 cm with an earlier r_D).
   EXPECT_GT(ungated.max_position_error_m, 5.0 * gated.max_position_error_m);
 }
 

@@ -21,9 +21,9 @@ add_test(NAME vio_repeatable_under_load
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_repeatable.sh ${_vio} ${_config}
                  ${CMAKE_CURRENT_BINARY_DIR}/repeatable fast_stairwell 1 8)
 # Depth variants through their example programs and the simulated networks (docs/depth.md):
-# DR+OrC+MDI on 40 s of the 10 Hz ground robot, measured ATE 3.15 cm (bound 7 cm), 63.5 priors
-# per tracked frame (min 50; nearly all r_O: r_D only tops up the geometry), 2636 MDI features
-# (min 500), every frame with a map (min 95 %).
+# DR+OrC+MDI on 40 s of the 10 Hz ground robot, measured ATE 3.13 cm (bound 7 cm), 64.6 priors
+# per tracked frame (min 50; nearly all r_O: r_D only tops up the geometry), 1723 MDI features
+# (min 500; 2636 without mdi_gate), every frame with a map (min 95 %).
 add_test(NAME vio_e2e_dr_orc_mdi_long_ground
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_e2e_depth.sh
                  $<TARGET_FILE:mdevio_dr_orc_mdi> ${_eval} ${_config}
@@ -35,12 +35,13 @@ add_test(NAME vio_e2e_inverse_dift_rich_handheld
                  $<TARGET_FILE:mdevio_inverse_dift> ${_eval} ${_config}
                  ${CMAKE_CURRENT_BINARY_DIR}/inverse_dift rich_handheld 1 10 sim_stable
                  0.02 0.95 0 0)
-# DR+MDI with the flicker network (gate on) through mdevio_vio --variant: 12 s of the corridor,
-# measured 1.24 cm (bound 3 cm), 474 MDI features (min 100); 0.2 r_D per frame are left.
+# DR+MDI with the flicker network (gates on) through mdevio_vio --variant: 12 s of the corridor,
+# measured 1.22 cm (bound 3 cm), 48 MDI features (min 20: mdi_gate refuses most of the flicker
+# network's; 474 without it); 0.4 r_D per frame are left.
 add_test(NAME vio_e2e_dr_mdi_flicker_lowtex
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_e2e_depth.sh ${_vio} ${_eval} ${_config}
                  ${CMAKE_CURRENT_BINARY_DIR}/dr_mdi_flicker lowtex_corridor 1 12 sim_flicker
-                 0.03 0.95 0 100 --variant dr_mdi)
+                 0.03 0.95 0 20 --variant dr_mdi)
 # The batch runner and its report (scripts/batch.py, docs/evaluation.md): measured ATE 2-5 mm
 # (bound 2 cm).
 add_test(NAME batch_e2e

@@ -83,11 +83,11 @@ class Tables(unittest.TestCase):
 
     def test_gate_fields_label_and_order_the_cases(self):
         rows = self.rows + [run(q, 'dr_mdi', 'sim_flicker', s, 0.2, gate=g) for q in ('seqA', 'seqC')
-                            for s in (1, 2, 3) for g in ('nogate', 'mdigate', 'gate')]
+                            for s in (1, 2, 3) for g in ('nogate', 'papergate', 'gate')]
         text, _, cases = batch_report.tables(rows, 'baseline')
         self.assertEqual(cases, ['baseline', 'dr_mdi:sim_stable', 'dr_mdi:sim_flicker',
-                                 'dr_mdi:sim_flicker:mdigate', 'dr_mdi:sim_flicker:nogate'])
-        self.assertEqual(rows_of(text, 'dr_mdi:sim_flicker:mdigate')[0],
+                                 'dr_mdi:sim_flicker:papergate', 'dr_mdi:sim_flicker:nogate'])
+        self.assertEqual(rows_of(text, 'dr_mdi:sim_flicker:papergate')[0],
                          '0.2000 (+0%) <sub>3/0</sub>')
 
     def test_a_case_missing_on_a_sequence_takes_it_out_of_the_averages(self):
@@ -126,11 +126,14 @@ class Merge(unittest.TestCase):
 class Cases(unittest.TestCase):
     def test_parse_case(self):
         self.assertEqual(batch.parse_case('baseline'), ('baseline', 'none', 'gate'))
-        self.assertEqual(batch.parse_case('dr_mdi:sim_flicker:mdigate'),
-                         ('dr_mdi', 'sim_flicker', 'mdigate'))
-        self.assertIn('mdi_gate: 1', batch.GATES['mdigate'])
+        self.assertEqual(batch.parse_case('dr_mdi:sim_flicker:papergate'),
+                         ('dr_mdi', 'sim_flicker', 'papergate'))
+        self.assertEqual(batch.GATES['gate'], [])  # the estimator's defaults: both gates on
+        self.assertIn('mdi_gate: 0', batch.GATES['papergate'])
+        self.assertIn('variance_gate: 1', batch.GATES['papergate'])
         self.assertIn('variance_gate: 0', batch.GATES['nogate'])
-        for bad in ('dr_mdi', 'baseline:sim_stable', 'mdi:sim_flicker:foo', 'foo:sim_stable',
+        self.assertIn('mdi_gate: 0', batch.GATES['nogate'])
+        for bad in ('dr_mdi', 'baseline:sim_stable', 'mdi:sim_flicker:foo', 'mdi:sim_flicker:mdigate', 'foo:sim_stable',
                     'dr_mdi:sim_flicker:nogate:x'):
             with self.assertRaises(SystemExit, msg=bad):
                 batch.parse_case(bad)

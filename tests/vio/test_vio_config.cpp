@@ -502,12 +502,12 @@ TEST(VioConfig, DiftEdgeAndMdiGateKeysReachTheirOptions) {
   test::TempDir dir;
   const VioConfig d = LoadVioConfig(Write(dir, ""));
   EXPECT_EQ(d.tracker.occlusion_edges.ratio, 0.0);  // off: the paper's DIFT
-  EXPECT_FALSE(d.estimator.depth.mdi_gate);
+  EXPECT_TRUE(d.estimator.depth.mdi_gate);  // on: not the paper's MDI (docs/depth.md)
   const VioConfig c =
-      LoadVioConfig(Write(dir, "dift_edge_ratio: 0.2\ndift_edge_radius: 5\nmdi_gate: 1\n"));
+      LoadVioConfig(Write(dir, "dift_edge_ratio: 0.2\ndift_edge_radius: 5\nmdi_gate: 0\n"));
   EXPECT_EQ(c.tracker.occlusion_edges.ratio, 0.2);
   EXPECT_EQ(c.tracker.occlusion_edges.radius_px, 5);
-  EXPECT_TRUE(c.estimator.depth.mdi_gate);
+  EXPECT_FALSE(c.estimator.depth.mdi_gate);
 }
 
 TEST(VioConfig, BadFilesAndValuesNameTheFileAndKey) {

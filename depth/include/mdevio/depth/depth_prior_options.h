@@ -76,8 +76,9 @@ struct DepthPriorOptions {
   double tau_px = 3.0;
   // Not in the paper: MDI only for a track whose aligned predictions pass the variance gate
   // (at least min_gate_samples of them, sigma^2 <= sigma2_thresh), as r_D must. A flickering
-  // network otherwise initializes features at depths its next map contradicts (docs/depth.md).
-  bool mdi_gate = false;
+  // network otherwise initializes features at depths its next map contradicts (docs/depth.md);
+  // on by default since a user's network may flicker. false: the paper's MDI.
+  bool mdi_gate = true;
 
   // Ordinal pairs: pixel distance < tau_dist_px, margin |d_i - d_j| > eta max(d_i, d_j), sign
   // unchanged in every window frame that saw both; hinge margin eps = eps_ratio lambda_i.
