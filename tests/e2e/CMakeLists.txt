@@ -47,7 +47,7 @@ add_test(NAME vio_e2e_dr_mdi_flicker_lowtex
 add_test(NAME batch_e2e
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_e2e.sh ${CMAKE_BINARY_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/batch 0.02)
-set_tests_properties(batch_e2e PROPERTIES LABELS e2e TIMEOUT 600)
+set_tests_properties(batch_e2e PROPERTIES LABELS e2e TIMEOUT 600 COST 20)
 # VINS-Mono's freq: 4 s of the 20 Hz textured room with freq 10 sends every second frame to the
 # estimator (frames 2, 4, ...); without the key every frame.
 add_test(NAME vio_freq_halves_the_estimator_frames
@@ -58,3 +58,13 @@ set_tests_properties(vio_freq_halves_the_estimator_frames vio_e2e_rich_handheld
                      vio_repeatable_under_load vio_e2e_dr_orc_mdi_long_ground
                      vio_e2e_inverse_dift_rich_handheld vio_e2e_dr_mdi_flicker_lowtex PROPERTIES
                      LABELS e2e TIMEOUT 600)
+# ctest -j starts the costliest first without timings of its own (a fresh clone, as in CI);
+# seconds measured in Release.
+foreach(_cost vio_e2e_dr_orc_mdi_long_ground:58 vio_e2e_fast_stairwell_no_reset:36
+              vio_repeatable_under_load:35 vio_e2e_dr_mdi_flicker_lowtex:26 vio_e2e_rich_handheld:24
+              vio_e2e_inverse_dift_rich_handheld:23 vio_freq_halves_the_estimator_frames:20)
+  string(REPLACE ":" ";" _cost ${_cost})
+  list(GET _cost 0 _name)
+  list(GET _cost 1 _seconds)
+  set_tests_properties(${_name} PROPERTIES COST ${_seconds})
+endforeach()

@@ -9,4 +9,4 @@ add_test(NAME install_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${CMAKE_BINARY_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/work ${CMAKE_COMMAND} ${CMAKE_CXX_COMPILER} ${CMAKE_BUILD_TYPE}
                  "${_linker_flags}")
-set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
+set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600 COST 22)

@@ -7,7 +7,7 @@ add_test(NAME reliability_bad_frames
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_bad_frames.sh
                  $<TARGET_FILE:mdevio_simulate> $<TARGET_FILE:mdevio_vio>
                  ${PROJECT_SOURCE_DIR}/config/sim_default.yaml ${CMAKE_CURRENT_BINARY_DIR}/bad_frames)
-set_tests_properties(reliability_bad_frames PROPERTIES LABELS e2e TIMEOUT 600)
+set_tests_properties(reliability_bad_frames PROPERTIES LABELS e2e TIMEOUT 600 COST 19)
 
 # Fault injection (docs/reliability.md, "Fault injection"): 20 s of the textured room, seed 1,
 # each fault at 8 s; the run must finish, say what happened, and stay below the ATE bound.
@@ -19,8 +19,11 @@ set(_fault_room ${CMAKE_CURRENT_BINARY_DIR}/fault_room)
 add_test(NAME reliability_fault_room_render
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_preset.sh
                  $<TARGET_FILE:mdevio_simulate> ${_fault_room} rich_handheld 1 20)
+# COST (here and below: seconds measured in Release): ctest -j starts the costliest tests first
+# when it has no timings of its own (a fresh clone, as in CI), so that the long script-driven
+# tests, declared last, do not leave one core idle at the end.
 set_tests_properties(reliability_fault_room_render PROPERTIES FIXTURES_SETUP fault_room
-                     LABELS e2e TIMEOUT 600)
+                     LABELS e2e TIMEOUT 600 COST 60)
 add_test(NAME reliability_fault_room_remove COMMAND ${CMAKE_COMMAND} -E rm -rf ${_fault_room})
 set_tests_properties(reliability_fault_room_remove PROPERTIES FIXTURES_CLEANUP fault_room
                      LABELS e2e)
@@ -30,7 +33,7 @@ function(mdevio_fault_test_on source name max_ate expect)
                    $<TARGET_FILE:mdevio_eval> ${PROJECT_SOURCE_DIR}/config/sim_default.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/fault_${name} ${source} 1 20 ${max_ate}
                    "${expect}" ${ARGN})
-  set_tests_properties(reliability_fault_${name} PROPERTIES LABELS e2e TIMEOUT 600)
+  set_tests_properties(reliability_fault_${name} PROPERTIES LABELS e2e TIMEOUT 600 COST 10)
 endfunction()
 # The room's runs; those of DR+MDI read the stable network's maps the render holds, with its
 # latency (44 ms), as --sim delivers them.
@@ -45,6 +48,7 @@ set(_stable_maps --key "depth_source: files" --key "depth_folder: mav0/depth_sta
 # 24.2 mm without the gap.
 mdevio_fault_test_on(lowtex_corridor imu_gap_lowtex 0.05
                      "IMU input: .* 1 gaps longer than max_imu_gap_s" --fault imu_gap=8:0.5)
+set_tests_properties(reliability_fault_imu_gap_lowtex PROPERTIES COST 36)
 mdevio_fault_test(drop_frames 0.03 "faults injected: [1-9][0-9]* frames dropped"
                   --fault drop_frames=0.1)                                        # 11.4 mm
 mdevio_fault_test(imu_gap 0.015 "IMU input: .* 1 gaps longer than max_imu_gap_s"
@@ -72,11 +76,11 @@ mdevio_fault_test(depth_slow 0.015 "[1-9][0-9]* dropped \\(queue\\)"
 add_test(NAME reliability_endurance_short
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/endurance_short.sh $<TARGET_FILE:mdevio_vio>
                  ${CMAKE_CURRENT_BINARY_DIR}/endurance 60 5)
-set_tests_properties(reliability_endurance_short PROPERTIES LABELS e2e TIMEOUT 900)
+set_tests_properties(reliability_endurance_short PROPERTIES LABELS e2e TIMEOUT 900 COST 80)
 
 # Relative depth paths: next to the configuration file, and an error naming the places tried.
 add_test(NAME reliability_depth_paths
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vio_depth_paths.sh
                  $<TARGET_FILE:mdevio_simulate> $<TARGET_FILE:mdevio_vio>
                  ${CMAKE_CURRENT_BINARY_DIR}/depth_paths)
-set_tests_properties(reliability_depth_paths PROPERTIES LABELS e2e TIMEOUT 600)
+set_tests_properties(reliability_depth_paths PROPERTIES LABELS e2e TIMEOUT 600 COST 20)

@@ -9,7 +9,8 @@ add_test(NAME ros_bag_data
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_bag_fixture.sh ${_vio}
                  $<TARGET_FILE:mdevio_simulate> $<TARGET_FILE:mdevio_euroc_to_bag>
                  ${PROJECT_SOURCE_DIR}/config/sim_default.yaml ${_fixture} rich_handheld 1 15)
-set_tests_properties(ros_bag_data PROPERTIES FIXTURES_SETUP ros_bag_data LABELS e2e TIMEOUT 600)
+set_tests_properties(ros_bag_data PROPERTIES FIXTURES_SETUP ros_bag_data LABELS e2e TIMEOUT 600
+                     COST 46)  # ctest -j starts the costliest first (a fresh clone: no timings)
 # mdevio_vio --bag on the mono8 bag: the same pipeline on the same pixels and numbers as the
 # folder, so the same trajectory file (measured: identical, ATE 5.1 mm).
 add_test(NAME vio_bag_vs_folder_mono8
@@ -46,5 +47,5 @@ if(MDEVIO_HAVE_ROS_NODE)
                    $<TARGET_FILE:mdevio_node> $<TARGET_FILE:mdevio_bag_replay> ${_fixture}
                    ${CMAKE_CURRENT_BINARY_DIR}/node_loopback 1.0 1e-6)
   set_tests_properties(ros_node_loopback_vs_offline PROPERTIES FIXTURES_REQUIRED ros_bag_data
-                       LABELS e2e TIMEOUT 600)
+                       LABELS e2e TIMEOUT 600 COST 36)
 endif()
