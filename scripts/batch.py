@@ -41,6 +41,7 @@ DEFAULT_CASES = ('baseline mdi:sim_stable dr_mdi:sim_stable orc_mdi:sim_stable '
                  'mdi:sim_flicker dr_mdi:sim_flicker orc_mdi:sim_flicker dr_orc_mdi:sim_flicker '
                  'dr_mdi:sim_flicker:nogate dr_orc_mdi:sim_flicker:nogate '
                  'mdi:sim_stable:papergate dr_mdi:sim_stable:papergate '
+                 'orc_mdi:sim_stable:papergate dr_orc_mdi:sim_stable:papergate '
                  'mdi:sim_flicker:papergate dr_mdi:sim_flicker:papergate '
                  'orc_mdi:sim_flicker:papergate dr_orc_mdi:sim_flicker:papergate')
 # The third field of a case: the variance gate as configured (on r_D and on MDI), off, or only
