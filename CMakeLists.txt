@@ -12,12 +12,17 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MDEVIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MDEVIO_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ON)
 option(MDEVIO_BUILD_EXAMPLES "Build the example programs" ON)
-# Sanitizer build (CI): "thread" or "address,undefined"; empty = none.
+# Sanitizer build (CI): "thread" or "address,undefined"; empty = none. MDEVIO_NO_SANITIZE: checks
+# to leave out of those (-fno-sanitize=..., after them on the command line so that it counts).
 set(MDEVIO_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...)")
+set(MDEVIO_NO_SANITIZE "" CACHE STRING "Checks left out of MDEVIO_SANITIZE (-fno-sanitize=...)")
 if(MDEVIO_SANITIZE)
   # Debug info comes from the build type (the sanitizer scripts choose it).
   add_compile_options(-fsanitize=${MDEVIO_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${MDEVIO_SANITIZE})
+  if(MDEVIO_NO_SANITIZE)
+    add_compile_options(-fno-sanitize=${MDEVIO_NO_SANITIZE})
+  endif()
 endif()
 # libFuzzer targets tests/fuzz/fuzz_* (clang only; scripts/run_fuzz.sh): the parsers they fuzz
 # get libFuzzer's coverage instrumentation (tests/fuzz/CMakeLists.txt), the fuzz executables link

@@ -6,48 +6,56 @@
 # both. Any sanitizer report (memory error, leak, undefined behaviour) or test failure fails the
 # script.
 #
-# Default (CI): the programs that do not need the estimator or the simulator libraries, whose
-# ASan build alone is about 20 CPU-minutes (docs/reliability_ci.md):
-#   factors/     every test: IMU preintegration and factor, reprojection, depth prior, ordinal
-#                hinge, SO(3), marginalization, a factor-graph solve
-#   frontend/    every test but test_tracker_on_simulator (camera models, KLT, DIFT, detector,
-#                fundamental-matrix rejection, depth sampling, real EuRoC/TartanAir frames)
-#   datasets/    every reader and writer;  evaluation/  alignment, association, ATE, RPE, I/O
-#   depth/       worker, alignment, MDI, ordinal pairs (not the providers, which need OpenCV dnn)
-#   vio/         configuration and IMU-noise convention;  fuzz/  the fuzz corpora and crash inputs
-# MDEVIO_ASAN_ALL=1: every GoogleTest program of the tree (also the initializer, estimator, depth
-# priors in the estimator, simulator, VIO input/stream, reliability catalogue; measured clean on
-# 2026-12-18), each without its longest tests (MDEVIO_ASAN_EXCLUDE: over 5 s in the Release build,
-# 30-90 s under ASan; shorter tests of the same program run the same code). Not run here in
-# either mode: the script-driven ctests (e2e runs of mdevio_vio, fault injection, endurance,
+# Default (CI): every GoogleTest program of the tree (factors, frontend, readers and writers,
+# evaluation, depth module and providers, initializer, estimator, depth priors in the
+# estimator, simulator, VIO configuration, input and stream, the reliability catalogue, the
+# fuzz regressions), each without its longest tests (MDEVIO_ASAN_EXCLUDE: over about 20 s under
+# ASan; a shorter test of the same program runs the same code, named beside each below).
+# Not run here: the script-driven ctests (e2e runs of mdevio_vio, fault injection, endurance,
 # install, ROS node), which the Release run of scripts/run_tests.sh runs.
-# Environment: MDEVIO_ASAN_TESTS (space-separated program names to run instead), MDEVIO_ASAN_ALL,
-# MDEVIO_ASAN_EXCLUDE (GoogleTest patterns, ':'-separated; "" for none), MDEVIO_ASAN_PARALLEL
-# (programs at a time, default nproc), and those of scripts/asan_build.sh.
+# MDEVIO_ASAN_QUICK=1: only the programs that need neither the estimator nor the simulator
+# libraries (about a third of the build; the set CI ran before 2026-12-22).
+# Environment: MDEVIO_ASAN_TESTS (space-separated program names to run instead),
+# MDEVIO_ASAN_QUICK, MDEVIO_ASAN_EXCLUDE (GoogleTest patterns, ':'-separated; "" for none),
+# MDEVIO_ASAN_PARALLEL (programs at a time, default nproc), and those of scripts/asan_build.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/asan_build.sh
-EXCLUDE=${MDEVIO_ASAN_EXCLUDE-TrackerOnSimulator.RichVsLowTextureAccuracyTrackLengthsAndDift:DepthPriorsInEstimator.CorrelatedErrorPriorsOnlyComplementGeometry:DepthPriorsInEstimator.GateDropsFlickeringPriors:DepthPriorsInEstimator.ExactMapsAlignAndAddPriors:DepthPriorsInEstimator.DepthResidualsReduceInverseDepthError:DepthPriorsInEstimator.OrdinalHingesInactiveAtTheTruth:SlidingWindowEstimator.EstimatesTheCameraImuTimeOffset:SlidingWindowEstimator.RefinesThePerturbedExtrinsic:VioStream.TheInterleavingOfTheStreamsDoesNotChangeTheResult}
+# The longest tests under ASan (over about 20 s here; the Release run of every one is in ctest),
+# each beside a shorter test of the same program that runs the same code: the tracker's
+# rich-vs-lowtex comparison (the tracker's unit tests); eight depth-prior tests that run the
+# window of the five kept ones (together MDI, r_D, r_O, the asynchronous worker,
+# marginalization with depth residuals, invalid maps) with other maps or options;
+# the estimator's time-offset and extrinsic estimation (the solver paths of
+# TracksGroundTruthWithNoisyPixels with two more blocks); the second re-initialization test
+# (ReinitializationFromTheBridgeKeepsTheScale stays); the bit-for-bit reruns (the same code
+# twice); VioStream's interleavings (the stream's other tests).
+EXCLUDE=${MDEVIO_ASAN_EXCLUDE-TrackerOnSimulator.RichVsLowTextureAccuracyTrackLengthsAndDift:DepthPriorsInEstimator.CorrelatedErrorPriorsOnlyComplementGeometry:DepthPriorsInEstimator.GateDropsFlickeringPriors:DepthPriorsInEstimator.ExactMapsAlignAndAddPriors:DepthPriorsInEstimator.DepthResidualsReduceInverseDepthError:DepthPriorsInEstimator.OrdinalHingesInactiveAtTheTruth:DepthPriorsInEstimator.MdiGateRefusesFlickeringMapsAndKeepsExactOnes:DepthPriorsInEstimator.MdiDoesNotStarveTheAlignment:DepthPriorsInEstimator.TwoRunsWithDepthAgreeBitForBit:SlidingWindowEstimator.EstimatesTheCameraImuTimeOffset:SlidingWindowEstimator.RefinesThePerturbedExtrinsic:SlidingWindowEstimator.ReinitializationKeepsTheWorldFrame:SlidingWindowEstimator.TwoRunsAgreeBitForBit:VioStream.TheInterleavingOfTheStreamsDoesNotChangeTheResult}
 PARALLEL=${MDEVIO_ASAN_PARALLEL:-$(nproc)}
 
 start=$SECONDS
 asan_configure
 if [ -n "${MDEVIO_ASAN_TESTS:-}" ]; then
   read -r -a targets <<<"$MDEVIO_ASAN_TESTS"
-elif [ "${MDEVIO_ASAN_ALL:-0}" = "0" ]; then
+elif [ "${MDEVIO_ASAN_QUICK:-0}" != "0" ]; then
   targets=(test_so3 test_imu_preintegration test_imu_factor test_reprojection_factor
     test_depth_prior_factor test_ordinal_hinge_factor test_marginalization test_factor_graph_solve
     test_camera_models test_depth_sampling test_dift test_dift_on_tartanair
     test_fundamental_rejection test_klt_tracker test_occlusion_edges test_shi_tomasi_detector
-    test_tracker_on_euroc test_text_table test_euroc_reader test_euroc_writer test_depth_map_io test_tartanair_reader
-    test_m3ed_reader test_alignment test_association test_ate test_rpe test_trajectory_io
-    test_evo_oracle test_depth_worker test_affine_alignment test_mde_depth_initialization
-    test_ordinal_pair_selection test_vio_config test_imu_noise_convention test_fuzz_regressions)
+    test_tracker_on_euroc test_text_table test_euroc_reader test_euroc_writer test_depth_map_io
+    test_tartanair_reader test_m3ed_reader test_alignment test_association test_ate test_rpe
+    test_trajectory_io test_evo_oracle test_depth_worker test_affine_alignment
+    test_mde_depth_initialization test_ordinal_pair_selection test_vio_config
+    test_imu_noise_convention test_fuzz_regressions)
 else
   # Every test program the configured tree defines (test_rosbag_reader only with ROS found).
   mapfile -t targets < <(cmake --build "$ASAN_BUILD_DIR" --target help |
                          sed -n 's/^\.\.\. \(test_[a-z0-9_]*\)$/\1/p' | sort -u)
 fi
+# The estimator's two programs first: they take most of the run, and last they would run alone.
+mapfile -t targets < <(printf '%s\n' "${targets[@]}" |
+                       awk '/^test_(depth_priors_in|sliding_window)_estimator$/ {print; next}
+                            {rest[n++] = $0} END {for (i = 0; i < n; i++) print rest[i]}')
 [ "${#targets[@]}" -gt 0 ] || { echo "run_asan.sh: no test programs" >&2; exit 1; }
 asan_build "${targets[@]}"
 echo "run_asan.sh: built ${#targets[@]} test programs in $((SECONDS - start)) s"

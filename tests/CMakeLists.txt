@@ -11,6 +11,9 @@ function(mdevio_add_test name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${ARGN})
   mdevio_set_warnings(${name})
+  # The test code itself at -O1 in Release (the libraries it tests keep -O3): the Eigen- and
+  # autodiff-heavy test files compile about a fifth faster, and they run in seconds either way.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   # MDEVIO_SHARED_DATA: the reference files in ../shared/data; tests skip when absent.
   # MDEVIO_SOURCE_DIR: the checkout (for config/ files).
   target_compile_definitions(${name} PRIVATE
