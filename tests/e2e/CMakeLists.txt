@@ -60,11 +60,10 @@ set_tests_properties(vio_freq_halves_the_estimator_frames vio_e2e_rich_handheld
                      LABELS e2e TIMEOUT 600)
 # ctest -j starts the costliest first without timings of its own (a fresh clone, as in CI);
 # seconds measured in Release.
-foreach(_cost vio_e2e_dr_orc_mdi_long_ground:58 vio_e2e_fast_stairwell_no_reset:36
-              vio_repeatable_under_load:35 vio_e2e_dr_mdi_flicker_lowtex:26 vio_e2e_rich_handheld:24
-              vio_e2e_inverse_dift_rich_handheld:23 vio_freq_halves_the_estimator_frames:20)
-  string(REPLACE ":" ";" _cost ${_cost})
-  list(GET _cost 0 _name)
-  list(GET _cost 1 _seconds)
-  set_tests_properties(${_name} PROPERTIES COST ${_seconds})
-endforeach()
+set_tests_properties(vio_e2e_dr_orc_mdi_long_ground PROPERTIES COST 58)
+set_tests_properties(vio_e2e_fast_stairwell_no_reset PROPERTIES COST 36)
+set_tests_properties(vio_repeatable_under_load PROPERTIES COST 35)
+set_tests_properties(vio_e2e_dr_mdi_flicker_lowtex PROPERTIES COST 26)
+set_tests_properties(vio_e2e_rich_handheld PROPERTIES COST 24)
+set_tests_properties(vio_e2e_inverse_dift_rich_handheld PROPERTIES COST 23)
+set_tests_properties(vio_freq_halves_the_estimator_frames PROPERTIES COST 20)

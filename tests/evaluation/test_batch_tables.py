@@ -133,7 +133,8 @@ class Cases(unittest.TestCase):
         self.assertIn('variance_gate: 1', batch.GATES['papergate'])
         self.assertIn('variance_gate: 0', batch.GATES['nogate'])
         self.assertIn('mdi_gate: 0', batch.GATES['nogate'])
-        for bad in ('dr_mdi', 'baseline:sim_stable', 'mdi:sim_flicker:foo', 'mdi:sim_flicker:mdigate', 'foo:sim_stable',
+        for bad in ('dr_mdi', 'baseline:sim_stable', 'mdi:sim_flicker:foo',
+                    'mdi:sim_flicker:mdigate', 'foo:sim_stable',
                     'dr_mdi:sim_flicker:nogate:x'):
             with self.assertRaises(SystemExit, msg=bad):
                 batch.parse_case(bad)
