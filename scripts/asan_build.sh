@@ -6,6 +6,7 @@
 #   benchmarks off.
 # Environment: MDEVIO_ASAN_BUILD_DIR (default build-asan), MDEVIO_JOBS (default nproc),
 # MDEVIO_CLANG_VERSION (default 14).
+source "$(dirname "${BASH_SOURCE[0]}")/cmake_generator.sh"
 ASAN_BUILD_DIR=${MDEVIO_ASAN_BUILD_DIR:-build-asan}
 ASAN_JOBS=${MDEVIO_JOBS:-$(nproc)}
 CLANG_VERSION=${MDEVIO_CLANG_VERSION:-14}

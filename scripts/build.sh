@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Configures and builds MDE-VIO in ./build (Release). Extra arguments go to cmake configure.
+# Configures and builds MDE-VIO in ./build (Release; Ninja when installed, see
+# cmake_generator.sh). Extra arguments go to cmake configure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/cmake_generator.sh
 BUILD_DIR=${MDEVIO_BUILD_DIR:-build}
 JOBS=${MDEVIO_JOBS:-$(nproc)}
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "$@" >"$BUILD_DIR.configure.log" 2>&1 ||

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake pkg-config
+  build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev libcli11-dev libhdf5-dev
   python3 python3-numpy python3-matplotlib python3-nlopt

@@ -49,8 +49,10 @@ elif [ "${MDEVIO_ASAN_QUICK:-0}" != "0" ]; then
     test_imu_noise_convention test_fuzz_regressions)
 else
   # Every test program the configured tree defines (test_rosbag_reader only with ROS found).
+  # (Make lists targets as "... test_x", Ninja as "test_x: phony".)
   mapfile -t targets < <(cmake --build "$ASAN_BUILD_DIR" --target help |
-                         sed -n 's/^\.\.\. \(test_[a-z0-9_]*\)$/\1/p' | sort -u)
+                         sed -n 's/^\(\.\.\. \)\{0,1\}\(test_[a-z0-9_]*\)\(: phony\)\{0,1\}$/\2/p' |
+                         sort -u)
 fi
 # The estimator's two programs first: they take most of the run, and last they would run alone.
 mapfile -t targets < <(printf '%s\n' "${targets[@]}" |

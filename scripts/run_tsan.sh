@@ -15,6 +15,7 @@
 # MDEVIO_TSAN_ESTIMATOR (default 1; 0 builds and runs the worker's test only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/cmake_generator.sh
 BUILD_DIR=${MDEVIO_TSAN_BUILD_DIR:-build-tsan}
 JOBS=${MDEVIO_JOBS:-$(nproc)}
 REPEAT=${MDEVIO_TSAN_REPEAT:-5}
