@@ -28,6 +28,7 @@ add_library(mdevio_backend
   src/estimator_options.cpp
   src/feature_manager.cpp
   src/sliding_window_estimator.cpp
+  src/sliding_window_depth.cpp
 )
 add_library(mdevio::backend ALIAS mdevio_backend)
 target_include_directories(mdevio_backend

@@ -24,13 +24,6 @@ void FeatureManager::Clear() {
   frames_.clear();
 }
 
-int FeatureManager::CountObservedIn(int64_t frame_id) const {
-  int n = 0;
-  for (const auto& [id, f] : features_)
-    if (f.Find(frame_id)) ++n;
-  return n;
-}
-
 KeyframeDecision FeatureManager::AddFrame(int64_t frame_id,
                                           const std::map<int64_t, Eigen::Vector3d>& points) {
   std::map<int64_t, NewObservation> observations;

@@ -105,8 +105,6 @@ class FeatureManager {
   std::map<int64_t, Feature>& features() { return features_; }
   const std::map<int64_t, Feature>& features() const { return features_; }
   const std::deque<int64_t>& frames() const { return frames_; }
-  // Features observed in frame_id.
-  int CountObservedIn(int64_t frame_id) const;
 
  private:
   FeatureManagerOptions options_;
