@@ -39,10 +39,10 @@ def main():
     labels = a.labels.split() if a.labels else a.runs
     if len(labels) != len(a.runs):
         sys.exit(f'heading_error.py: --labels gives {len(labels)} labels for {len(a.runs)} runs')
-    curves = []
     ev = os.path.join(a.build, 'evaluation/mdevio_eval')
     if not os.access(ev, os.X_OK):
         sys.exit(f'heading_error.py: {ev} not found (build first, or give --build)')
+    curves = []  # (t, heading error relative to the start, turns) per run, for --plot
     with tempfile.TemporaryDirectory() as tmp:
         for d in a.runs:
             est, gt = os.path.join(tmp, 'est.txt'), os.path.join(tmp, 'gt.txt')

@@ -4,8 +4,8 @@
 // sliding_window_estimator.cpp.
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "mdevio/backend/sliding_window_estimator.h"
 #include "mdevio/depth/mde_depth_initialization.h"
@@ -13,7 +13,6 @@
 #include "mdevio/depth/variance_gate.h"
 #include "mdevio/factors/depth_prior_factor.h"
 #include "mdevio/factors/ordinal_hinge_factor.h"
-#include "mdevio/factors/reprojection_factor.h"
 #include "mdevio/frontend/depth_map.h"
 #include "mdevio/frontend/depth_sampling.h"
 #include "sliding_window_frame.h"
